@@ -1,9 +1,13 @@
 # The catalog stage: every catalog configuration × berthing hour × seed, run in chunks
 # (one job per chunk of `catalog.chunk_size` configurations, default 4), each writing
-# one zarr store of per-run summaries (no time series).  Layout and protocol:
-# docs/catalog.md.  `mooredsim regenerate CONFIG_ID HOUR_ID SEED --out FILE.nc`
-# rebuilds the time series of any run bit for bit.
+# one zarr store of per-run summaries (no time series).  The excitation of each hour
+# (all seeds) is synthesised once, by `catalog_forcing`, and read by every chunk.
+# Layout and protocol: docs/catalog.md.  `mooredsim regenerate CONFIG_ID HOUR_ID SEED
+# --out FILE.nc` rebuilds the time series of any run bit for bit.
 
+import re as CATALOG_RE
+
+from mooredsim.catalog import forcing as CATALOG_FORCING
 from mooredsim.catalog import jobs as CATALOG_JOBS
 from mooredsim.catalog.store import STORE_FORMAT as CATALOG_STORE_FORMAT
 
@@ -11,12 +15,41 @@ CATALOG_PLAN = CATALOG_JOBS.CatalogPlan(config)
 CATALOG_PHYSICS = CATALOG_JOBS.physics_config(config)
 CATALOG_TABLES = CATALOG_JOBS.table_files(CATALOG_PHYSICS)
 CATALOG_VERSION = f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-store{CATALOG_STORE_FORMAT}"
+CATALOG_FORCING_CFG = CATALOG_FORCING.forcing_config(CATALOG_PHYSICS)
+CATALOG_FORCING_VERSION = f"{VERSIONS.solver_chain()}-excitation{CATALOG_FORCING.FORCING_FORMAT}"
+CATALOG_FORCING_HOURS = CATALOG_PLAN.forcing_hours()
+
+
+rule catalog_forcing:
+    input:
+        hydro=res("hydro", "hydrodb.nc"),
+        tables=CATALOG_JOBS.table_files(CATALOG_FORCING_CFG),
+    output:
+        excitation=temp(res("catalog", "forcing", "{hour}.nc")),
+    log:
+        log_path("catalog", "forcing", "{hour}.log"),
+    benchmark:
+        log_path("catalog", "forcing", "{hour}.benchmark.tsv")
+    params:
+        hour=lambda w: CATALOG_FORCING_HOURS[w.hour],
+        physics=CATALOG_FORCING_CFG,
+        version=CATALOG_FORCING_VERSION,
+    wildcard_constraints:
+        hour="|".join(CATALOG_RE.escape(h) for h in CATALOG_FORCING_HOURS),
+    resources:
+        mem_mb=800,
+        runtime=10,
+    message:
+        "excitation of hour {wildcards.hour} (every seed), shared by every catalog job → {output.excitation}"
+    script:
+        "../../scripts/catalog_forcing.py"
 
 
 rule catalog_job:
     input:
         unpack(lambda w: CATALOG_PLAN.job_inputs(w.phase, hydro=res("hydro", "hydrodb.nc"), tables=CATALOG_TABLES,
-                                                 members=res("select", "subcatalog.csv"))),
+                                                 members=res("select", "subcatalog.csv"),
+                                                 forcing=res("catalog", "forcing", "{hour}.nc"))),
     output:
         store=directory(res("catalog", "{phase}", "{chunk}.zarr")),
     log:
@@ -28,6 +61,7 @@ rule catalog_job:
         hours=lambda w: CATALOG_PLAN.phases[w.phase].hours,
         physics=CATALOG_PHYSICS,
         version=CATALOG_VERSION,
+        forcing_version=CATALOG_FORCING_VERSION,
     wildcard_constraints:
         phase="|".join(CATALOG_PLAN.phases),
         chunk=r"c\d+",

@@ -10,9 +10,11 @@ job).  Inside a job:
 - the hydrodynamic database is loaded once;
 - per hour, the mooring system of every configuration is built once
   (:func:`mooredsim.mooring.layout.build_system` with the hour's plan and sea level);
-- per (hour, seed), the excitation (:func:`mooredsim.solver.run.prepare_forcing`) is
-  computed **once** and shared by every configuration of the job — it does not depend
-  on the mooring (effects contract, :mod:`mooredsim.effects.base`);
+- per (hour, seed), the excitation is computed **once for the whole catalog** by the
+  rule ``catalog_forcing`` (:mod:`mooredsim.catalog.forcing`) and read by every job
+  (``forcing_files``), or — without stored files — computed once per job
+  (:func:`mooredsim.solver.run.prepare_forcing`) and shared by its configurations; it
+  does not depend on the mooring (effects contract, :mod:`mooredsim.effects.base`);
 - each run (:func:`mooredsim.solver.run.run_system`) is reduced at once to its
   summaries (:func:`mooredsim.analysis.skill.summarise` of the run seen through the
   deterministic sensor chain, :func:`mooredsim.campaign.chain.model_record`) and its
@@ -169,7 +171,8 @@ def _union(names: Iterable[list[str]]) -> list[str]:
 def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
               members: Iterable[int] | None = None,
               on_run: Callable[[int, str, int, xr.Dataset], None] | None = None,
-              attrs: dict | None = None) -> xr.Dataset:
+              attrs: dict | None = None, forcing_files: dict | None = None,
+              forcing_version: str | None = None) -> xr.Dataset:
     """Run configurations ``rows`` × ``hours`` × ``seeds``; return the store Dataset.
 
     Parameters
@@ -191,10 +194,24 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     on_run : callable, optional
         Called as ``on_run(config_id, hour_id, seed, run)`` after each run (tests,
         diagnostics); it must not modify ``run``.
+    forcing_files : mapping hour_id → path, optional
+        The hours' stored excitations (:mod:`mooredsim.catalog.forcing`, rule
+        ``catalog_forcing``); runs are bit-identical with and without them.  Without,
+        the excitation of each (hour, seed) is synthesised here.
+    forcing_version : str, optional
+        Model version the stored excitations must carry (checked when given).
+
+    The store's attributes carry the job's cost: ``wall_s`` and ``cpu_s`` of this call
+    and its CPU split ``forcing_s`` (synthesis or reading of the excitation),
+    ``system_s`` (mooring systems), ``run_s`` (equilibrium, integration, output
+    Dataset) and ``analysis_s`` (sensor chain, summaries, store arrays), in CPU seconds
+    (``time.process_time``: the machine's other load does not count).
     """
+    from mooredsim.catalog.forcing import ForcingBuilder, read_excitation
     from mooredsim.solver.run import prepare_forcing
 
     t0 = time.perf_counter()
+    c0 = time.process_time()
     hydro = _hydro(hydro)
     cog = cog_ship_frame(hydro)
     sensor_B = sensor_point(cfg, cog)
@@ -213,6 +230,11 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     if unknown:
         raise CatalogJobError(f"hours use mooring plans {unknown} not in mooring.plans")
     line_names = _union(plans[str(h["plan"])] for h in hours)
+    if forcing_files is not None:
+        lacking = [str(h["hour_id"]) for h in hours if str(h["hour_id"]) not in forcing_files]
+        if lacking:
+            raise CatalogJobError(f"no stored excitation for hours {lacking}")
+    builder = None
 
     acc = None
     n_runs = len(rows) * len(hours) * len(seeds)
@@ -222,53 +244,94 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     for hour in hours:
         if not rows:
             break
-        ts = time.perf_counter()
+        ts = time.process_time()
         systems = build_systems(cfg, rows, hour, cog)
-        timings["system_s"] += time.perf_counter() - ts
+        timings["system_s"] += time.process_time() - ts
         if acc is None:
             fenders = list(next(iter(systems.values())).fender_names)
             acc = ChunkAccumulator(ids, hours, seeds, line_names, fenders)
+        stored = None
+        if forcing_files is not None:
+            tf = time.process_time()
+            if builder is None:
+                builder = ForcingBuilder(cfg, hydro)
+            stored = read_excitation(forcing_files[str(hour["hour_id"])], hour, seeds, cfg["simulation"],
+                                     version=forcing_version)
+            timings["forcing_s"] += time.process_time() - tf
         for seed in seeds:
-            tf = time.perf_counter()
-            forcing = prepare_forcing(cfg, hydro, hour, int(hour["hour_index"]), seed)
-            timings["forcing_s"] += time.perf_counter() - tf
+            tf = time.process_time()
+            if stored is None:
+                forcing = prepare_forcing(cfg, hydro, hour, int(hour["hour_index"]), seed)
+            else:
+                forcing = builder.forcing(hour, seed, stored.pop(seed))
+            timings["forcing_s"] += time.process_time() - tf
             for cid in ids:
-                tr = time.perf_counter()
+                tr = time.process_time()
                 run = run_one(forcing, systems[cid], sensor_B)
-                ta = time.perf_counter()
+                ta = time.process_time()
                 timings["run_s"] += ta - tr
                 if on_run is not None:
                     on_run(cid, str(hour["hour_id"]), seed, run)
                 summary = summarise_run(run, acfg, sensor)
-                timings["analysis_s"] += time.perf_counter() - ta
                 if summary is None:
                     n_failed += 1
                     log.warning("configuration %d, hour %s, seed %d: run failed (%s)", cid,
                                 hour["hour_id"], seed, run.attrs.get("failure_reason", ""))
                 acc.add(cid, hour["hour_id"], seed, run, summary)
+                timings["analysis_s"] += time.process_time() - ta
                 progress.step()
     if acc is None:  # no configuration to run (e.g. a chunk outside the sub-catalog)
         acc = ChunkAccumulator([], hours, seeds, line_names, [])
     wall = time.perf_counter() - t0
     meta = {"n_runs": n_runs, "n_failed": n_failed, "wall_s": round(wall, 3),
+            "cpu_s": round(time.process_time() - c0, 3),
             **{k: round(v, 3) for k, v in timings.items()}}
     meta.update(attrs or {})
     log.info("catalog job done: %s", meta)
     return acc.to_dataset(meta)
 
 
+def process_cost() -> dict:
+    """CPU seconds of this process so far (user + system) and its peak RSS (MB).
+
+    Measured by the kernel (``resource.getrusage``), not sampled: the CPU time at the
+    entry of a workflow job is its start-up cost (interpreter, Snakemake's script
+    preamble, imports).
+    """
+    import resource
+
+    ru = resource.getrusage(resource.RUSAGE_SELF)
+    return {"cpu_s": ru.ru_utime + ru.ru_stime, "max_rss_mb": ru.ru_maxrss / 1024.0}
+
+
 def run_chunk_to_store(cfg: dict, rows: list, hours: list[dict], hydro_path, out_path, *,
-                       members_path=None, log_path=None, version: str = "") -> None:
+                       members_path=None, log_path=None, version: str = "", forcing_paths=None,
+                       forcing_version: str | None = None) -> None:
     """Workflow entry of a ``catalog_job``: run the chunk and write its zarr store.
 
     ``members_path`` (optional) is the sub-catalog CSV (column ``config_id``) of
     :func:`mooredsim.catalog.select.subcatalog`; only its members are run.
+    ``forcing_paths`` (optional) are the hours' excitation files of ``catalog_forcing``,
+    in the order of ``hours``.  The store's attributes record the job's CPU time at
+    entry (``cpu_startup_s``), after the runs (``cpu_runs_s``) and its peak RSS
+    (``max_rss_mb``), from :func:`process_cost`.
     """
+    start = process_cost()
     setup_logging(log_path)
     members = None
     if members_path:
         members = pd.read_csv(members_path)["config_id"].astype(int).tolist()
-    ds = run_chunk(cfg, rows, hours, hydro_path, members=members, attrs={"version": version})
+    files = None
+    if forcing_paths is not None:
+        forcing_paths = list(forcing_paths)
+        if len(forcing_paths) != len(hours):
+            raise CatalogJobError(f"{len(forcing_paths)} excitation files for {len(hours)} hours")
+        files = {str(h["hour_id"]): p for h, p in zip(hours, forcing_paths)}
+    ds = run_chunk(cfg, rows, hours, hydro_path, members=members, attrs={"version": version},
+                   forcing_files=files, forcing_version=forcing_version)
+    end = process_cost()
+    ds.attrs.update({"cpu_startup_s": round(start["cpu_s"], 3), "cpu_runs_s": round(end["cpu_s"] - start["cpu_s"], 3),
+                     "max_rss_mb": round(end["max_rss_mb"], 1)})
     write_store(ds, out_path)
 
 
@@ -382,13 +445,22 @@ class CatalogPlan:
     def event_hours(self, events) -> list[dict]:
         return [h for h in self.hours if h["event"] in set(events)]
 
-    def job_inputs(self, phase: str, *, hydro: str, tables: list[str], members: str) -> dict:
-        """Named inputs of a ``catalog_job``: the database, the tables, and the
-        sub-catalog table (``members``) for a phase that runs only its members."""
+    def job_inputs(self, phase: str, *, hydro: str, tables: list[str], members: str,
+                   forcing: str | None = None) -> dict:
+        """Named inputs of a ``catalog_job``: the database, the tables, the sub-catalog
+        table (``members``) for a phase that runs only its members, and — when
+        ``forcing`` (a path with ``{hour}``) is given — the excitation files of the
+        phase's hours, in their order."""
         out = {"hydro": hydro, "tables": list(tables)}
+        if forcing is not None:
+            out["forcing"] = [forcing.format(hour=h["hour_id"]) for h in self.phases[phase].hours]
         if self.phases[phase].needs_subcatalog:
             out["members"] = members
         return out
+
+    def forcing_hours(self) -> dict[str, dict]:
+        """``{hour_id: hour record}`` of every hour a phase runs (the ``catalog_forcing`` jobs)."""
+        return {str(h["hour_id"]): h for ph in self.phases.values() for h in ph.hours}
 
     def stores(self, res, phases=None) -> list[str]:
         """Store paths of the phases (all by default), via the workflow's ``res``."""

@@ -1,0 +1,187 @@
+"""The excitation of each berthing hour, computed once for the whole catalog.
+
+Issue #4 asks that the excitation of an (hour, seed) be "computed once and shared by
+every configuration"; the excitation does not depend on the mooring (effects contract,
+:mod:`mooredsim.effects.base`: excitation effects read the waves, the wind, the hull
+and the hydrodynamic database only).  The workflow therefore has one
+``catalog_forcing`` job per berthing hour that writes the summed excitation of every
+seed (:func:`excitation_dataset`, the array ``Forcing.force`` of
+:func:`mooredsim.solver.run.prepare_forcing`, float64, on the dt/2 grid, unramped), and
+every catalog job reads it (:class:`ForcingBuilder`) instead of synthesising it again.
+
+Bit identity.  The stored array *is* ``prepare_forcing(cfg, …).force`` (float64 written
+to netCDF without compression or scaling reads back bit for bit), and
+:meth:`ForcingBuilder.forcing` rebuilds the rest of the :class:`~mooredsim.solver.run.Forcing`
+with the public pieces ``prepare_forcing`` uses — :func:`~mooredsim.solver.run.prepare_model`,
+:func:`~mooredsim.solver.run.time_grid`, :class:`~mooredsim.effects.base.EffectContext`,
+:func:`mooredsim.effects.registry.resolve`, :func:`~mooredsim.solver.run.make_forcing` —
+so a run from a stored excitation equals :func:`mooredsim.solver.run.run_case` and
+``mooredsim regenerate`` (which synthesise it from scratch) to the bit (tested).  The
+model matrices and the resolved effects are built once per job (they depend on the
+database and ``simulation`` only), the context once per (hour, seed).  A state effect
+that reads ``ctx.cache`` (the wave field) rebuilds it on demand from the same seeded
+streams, so its numbers do not change either.
+
+The excitation is computed with the configuration sections :data:`FORCING_KEYS` only
+(``constants``, ``ship``, ``berth``, ``hydro``, ``simulation``): an excitation effect
+that read the mooring would fail with a KeyError instead of silently coupling the
+forcing to a catalog row.
+
+File (one per hour, ``results/catalog/forcing/<hour_id>.nc``, a Snakemake ``temp()``
+output: 5.2 MB per seed of a 3-h record at dt 0.2 s, cheap to regenerate):
+variable ``excitation`` (seed, time, dof), N for Surge/Sway/Heave and N m for
+Roll/Pitch/Yaw about the CoG in the earth frame E (``docs/conventions.md``); ``time``
+on t = k dt/2 from the start of the ramp (s); attributes ``hour_id``, ``hour_index``,
+``dt_s``, ``ramp_s``, ``duration_s``, ``version`` and ``forcing_format``.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+log = logging.getLogger("mooredsim.catalog")
+
+#: format of the per-hour excitation files
+FORCING_FORMAT = "1"
+#: configuration sections the excitation may read (the ``params`` of ``catalog_forcing``)
+FORCING_KEYS = ("constants", "ship", "berth", "hydro", "simulation")
+DOFS = ("Surge", "Sway", "Heave", "Roll", "Pitch", "Yaw")
+
+
+class ForcingFileError(ValueError):
+    """A stored excitation that does not match the run asked for (names file and key)."""
+
+
+def forcing_config(cfg: dict) -> dict:
+    """The configuration slices the excitation is computed with (:data:`FORCING_KEYS`)."""
+    missing = [k for k in FORCING_KEYS if k not in cfg]
+    if missing:
+        raise ForcingFileError(f"configuration lacks sections {missing} needed by the excitation")
+    return {k: cfg[k] for k in FORCING_KEYS}
+
+
+def _timing(sim: dict) -> tuple[float, float, float]:
+    try:
+        return float(sim["dt_s"]), float(sim.get("ramp_s", 0.0)), float(sim["duration_s"])
+    except KeyError as err:
+        raise ForcingFileError(f"simulation.{err.args[0]} is missing") from None
+
+
+def excitation_dataset(cfg: dict, hydro, hour: dict, seeds, *, version: str = "") -> xr.Dataset:
+    """The summed excitation of ``hour`` for every seed (see the module docstring).
+
+    ``cfg`` is reduced to :data:`FORCING_KEYS`; ``hydro`` a database Dataset or path;
+    ``hour`` an hour record (:func:`mooredsim.config.hours.hour_record`).  Each seed's
+    array is ``prepare_forcing(cfg, hydro, hour, hour["hour_index"], seed).force``.
+    """
+    from mooredsim.catalog.jobs import _hydro
+    from mooredsim.solver.run import prepare_forcing, time_grid
+
+    fcfg = forcing_config(cfg)
+    hydro = _hydro(hydro)
+    dt, ramp, dur = _timing(fcfg["simulation"])
+    t = time_grid(dt, ramp, dur)
+    seeds = [int(s) for s in seeds]
+    if not seeds:
+        raise ForcingFileError("no seeds to synthesise (simulation.seeds is empty)")
+    data = np.empty((len(seeds), t.size, 6))
+    for i, s in enumerate(seeds):
+        data[i] = prepare_forcing(fcfg, hydro, hour, int(hour["hour_index"]), s).force
+    return xr.Dataset(
+        {"excitation": (("seed", "time", "dof"), data,
+                        {"units": "N, N, N, N m, N m, N m",
+                         "long_name": "summed excitation effects about the CoG in E, unramped"})},
+        coords={"seed": ("seed", np.asarray(seeds, dtype=np.int64)),
+                "time": ("time", t, {"units": "s", "long_name": "time from the start of the ramp, step dt/2"}),
+                "dof": list(DOFS)},
+        attrs={"hour_id": str(hour["hour_id"]), "hour_index": int(hour["hour_index"]), "dt_s": dt,
+               "ramp_s": ramp, "duration_s": dur, "version": str(version), "forcing_format": FORCING_FORMAT,
+               "conventions": "docs/conventions.md; mooredsim.catalog.forcing"},
+    )
+
+
+def write_excitation(cfg: dict, hour: dict, hydro_path, out_path, *, version: str = "", log_path=None) -> None:
+    """Workflow entry of ``catalog_forcing``: one hour's excitation file, atomically.
+
+    float64 without compression or scale factors, so that it reads back bit for bit.
+    """
+    from mooredsim.io.atomic import write_netcdf
+    from mooredsim.io.logs import setup_logging
+
+    setup_logging(log_path)
+    seeds = cfg["simulation"]["seeds"]
+    ds = excitation_dataset(cfg, hydro_path, hour, seeds, version=version)
+    enc = {"excitation": {"dtype": "float64", "zlib": False, "_FillValue": None},
+           "time": {"dtype": "float64", "_FillValue": None}}
+    write_netcdf(ds, out_path, encoding=enc)
+    log.info("excitation of hour %s, seeds %s → %s (%.1f MB)", hour["hour_id"], list(seeds), out_path,
+             Path(out_path).stat().st_size / 1e6)
+
+
+def read_excitation(path, hour: dict, seeds, sim: dict, *, version: str | None = None) -> dict[int, np.ndarray]:
+    """``{seed: excitation (2 n + 1, 6)}`` of one hour's file, checked against the run.
+
+    The hour id, the time grid (``dt_s``, ``ramp_s``, ``duration_s`` of ``sim``), the
+    seeds and — when given — the model ``version`` must match; a mismatch names the file
+    and the key (a stale file never feeds a run silently).
+    """
+    path = Path(path)
+    if not path.exists():
+        raise ForcingFileError(f"excitation file {path} does not exist (rule catalog_forcing)")
+    with xr.open_dataset(path, engine="netcdf4", cache=False) as ds:
+        if str(ds.attrs.get("hour_id")) != str(hour["hour_id"]):
+            raise ForcingFileError(f"{path}: holds hour {ds.attrs.get('hour_id')!r}, not {hour['hour_id']!r}")
+        if version is not None and str(ds.attrs.get("version")) != str(version):
+            raise ForcingFileError(f"{path}: version {ds.attrs.get('version')!r}, the job runs {version!r}")
+        for key, want in zip(("dt_s", "ramp_s", "duration_s"), _timing(sim)):
+            got = float(ds.attrs.get(key, np.nan))
+            if got != want:
+                raise ForcingFileError(f"{path}: {key} = {got}, the run has simulation.{key} = {want}")
+        have = [int(s) for s in ds["seed"].values]
+        missing = [int(s) for s in seeds if int(s) not in have]
+        if missing:
+            raise ForcingFileError(f"{path}: seeds {missing} missing (file has {have})")
+        arr = ds["excitation"].transpose("seed", "time", "dof").values
+    if arr.dtype != np.float64:
+        raise ForcingFileError(f"{path}: excitation stored as {arr.dtype}, expected float64")
+    return {int(s): np.ascontiguousarray(arr[have.index(int(s))]) for s in seeds}
+
+
+class ForcingBuilder:
+    """Build :class:`~mooredsim.solver.run.Forcing` objects from stored excitations.
+
+    What :func:`~mooredsim.solver.run.prepare_forcing` does, minus the synthesis: the
+    model (``M + A∞`` inverted, radiation arrays) and the resolved effects are built once
+    for the job, the :class:`~mooredsim.effects.base.EffectContext` per (hour, seed)
+    with the job's configuration ``cfg`` (what state and system effects read).
+    """
+
+    def __init__(self, cfg: dict, hydro):
+        from mooredsim.effects import registry
+        from mooredsim.solver.run import prepare_model
+
+        self.cfg = cfg
+        self.hydro = hydro
+        sim = cfg["simulation"]
+        self.sim = sim
+        self.dt, self.ramp_s, self.duration_s = _timing(sim)
+        self.model = prepare_model(hydro, self.dt, sim.get("radiation", "state_space"),
+                                   cfg.get("hydro", {}).get("retardation", {}).get("memory_s"))
+        resolved = registry.resolve(sim.get("effects", {}), sim.get("user_effect_modules", ()))
+        self.state_effects = [(e, p) for e, p in resolved if e.kind == "state"]
+        self.system_effects = [(e, p) for e, p in resolved if e.kind not in ("state", "excitation")]
+
+    def forcing(self, hour: dict, seed: int, excitation: np.ndarray):
+        """The Forcing of (``hour``, ``seed``) with the stored ``excitation`` (N, N m)."""
+        from mooredsim.effects.base import EffectContext
+        from mooredsim.solver.run import make_forcing, time_grid
+
+        t = time_grid(self.dt, self.ramp_s, self.duration_s)
+        ctx = EffectContext(hydro=self.hydro, hour=hour, config=self.cfg, time=t, seed=int(seed),
+                            hour_index=int(hour["hour_index"]))
+        return make_forcing(self.model, excitation, ramp_s=self.ramp_s, duration_s=self.duration_s,
+                            state_effects=self.state_effects, system_effects=self.system_effects, ctx=ctx)

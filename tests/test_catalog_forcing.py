@@ -1,0 +1,131 @@
+"""The per-hour excitation files shared by every catalog job (mooredsim.catalog.forcing).
+
+Properties checked, on the quick overlay's physics with short records (300 s + 30 s
+ramp, dt 0.2 s) and the coarse Capytaine database of the study ship (``coarse_db``):
+
+- a catalog job fed the stored excitation (rule ``catalog_forcing`` → netCDF file)
+  runs exactly what :func:`mooredsim.solver.run.run_case` and ``mooredsim
+  regenerate`` (:func:`mooredsim.catalog.jobs.simulate_run`) compute from scratch —
+  reference: those functions; tolerance: bit for bit, every output variable — and its
+  store equals the store of a job that synthesised the forcing itself (exact);
+- with the files, the job synthesises nothing (``prepare_forcing`` never called);
+- a file that does not match the run (hour, time grid, seeds, version) is refused
+  with an error naming the file and the key.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from mooredsim.catalog import forcing as cforcing
+from mooredsim.catalog import jobs
+from mooredsim.config import load_config
+
+REPO = Path(__file__).resolve().parents[1]
+OUTPUTS = ("motion", "velocity", "acceleration_sensor", "line_tension", "fender_reaction",
+           "line_broken_time", "equilibrium")
+
+
+@pytest.fixture(scope="module")
+def setup(coarse_db, tmp_path_factory):
+    from mooredsim.hydro import save_database
+
+    tmp = tmp_path_factory.mktemp("catalog_forcing")
+    quick = load_config(REPO / "config" / "config.yaml", REPO / "config" / "quick.yaml", base_dir=REPO)
+    cfg = jobs.physics_config(quick)
+    cfg["simulation"] = dict(cfg["simulation"], duration_s=300.0, ramp_s=30.0, seeds=[11, 23])
+    plan = jobs.CatalogPlan(quick)
+    hydro_path = tmp / "hydrodb.nc"
+    save_database(coarse_db, hydro_path)
+    hours = [next(h for h in plan.hours if h["hour_id"] == hid) for hid in ("E1", "B1")]
+    files = {}
+    for h in hours:
+        files[h["hour_id"]] = tmp / f"{h['hour_id']}.nc"
+        cforcing.write_excitation(cforcing.forcing_config(cfg), h, hydro_path, files[h["hour_id"]], version="v-test")
+    return {"cfg": cfg, "plan": plan, "hydro": hydro_path, "hours": hours, "files": files, "tmp": tmp}
+
+
+def test_run_from_the_stored_excitation_is_bit_identical_to_run_case_and_regenerate(setup, coarse_db, monkeypatch):
+    import mooredsim.solver.run as run
+
+    cfg, plan = setup["cfg"], setup["plan"]
+    rows = [plan.rows[310], plan.rows[647]]
+    seen = {}
+    calls = []
+    real = run.prepare_forcing
+
+    def spy(*a, **k):
+        calls.append(a[2]["hour_id"])
+        return real(*a, **k)
+
+    monkeypatch.setattr(run, "prepare_forcing", spy)
+    stored = jobs.run_chunk(cfg, rows, setup["hours"], str(setup["hydro"]), forcing_files=setup["files"],
+                            forcing_version="v-test", on_run=lambda c, h, s, r: seen.__setitem__((c, h, s), r))
+    assert calls == []  # nothing synthesised inside the job
+    monkeypatch.setattr(run, "prepare_forcing", real)
+    for cid, hid, seed in ((310, "E1", 23), (647, "B1", 11)):
+        hour = next(h for h in setup["hours"] if h["hour_id"] == hid)
+        row = plan.rows[cid]
+        ref = run.run_case(cfg, coarse_db, hour["plan"], jobs._row_series(row), hour, hour["hour_index"], seed)
+        regen = jobs.simulate_run(cfg, coarse_db, row, hour, seed)
+        got = seen[(cid, hid, seed)]
+        for var in OUTPUTS:
+            assert np.array_equal(got[var].values, ref[var].values, equal_nan=True), (cid, hid, seed, var)
+            assert np.array_equal(got[var].values, regen[var].values, equal_nan=True), (cid, hid, seed, var)
+    # a job synthesising its own forcing stores exactly the same summaries
+    scratch = jobs.run_chunk(cfg, rows, setup["hours"], coarse_db)
+    for var in scratch.data_vars:
+        assert np.array_equal(stored[var].values, scratch[var].values, equal_nan=True), var
+    # the two seeds and the two hours differ (the comparison is not vacuous)
+    assert not np.array_equal(seen[(310, "E1", 11)]["motion"].values, seen[(310, "E1", 23)]["motion"].values)
+    assert stored.attrs["forcing_s"] >= 0 and stored.attrs["cpu_s"] > 0
+
+
+def test_the_file_holds_float64_excitation_with_units_and_the_grid(setup):
+    ds = xr.load_dataset(setup["files"]["E1"])
+    ex = ds["excitation"]
+    assert ex.dims == ("seed", "time", "dof") and ex.dtype == np.float64
+    assert ds["seed"].values.tolist() == [11, 23]
+    assert ex.attrs["units"] == "N, N, N, N m, N m, N m"
+    # dt/2 grid over ramp + duration: 2 n + 1 samples, n = 330 s / 0.2 s
+    assert ds.sizes["time"] == 2 * 1650 + 1 and ds["time"].values[1] == pytest.approx(0.1)
+    assert np.all(np.isfinite(ex.values)) and float(np.abs(ex.sel(dof="Sway")).max()) > 0
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"hour_id": "E2"}, "E2"),
+    ({"duration_s": 600.0}, "duration_s"),
+    ({"seeds": [11, 99]}, "99"),
+    ({"version": "other"}, "version"),
+])
+def test_a_stale_or_foreign_file_is_refused_naming_the_key(setup, change, key):
+    hour = dict(setup["hours"][0])
+    sim = dict(setup["cfg"]["simulation"])
+    seeds, version = [11, 23], "v-test"
+    if "hour_id" in change:
+        hour["hour_id"] = change["hour_id"]
+    if "duration_s" in change:
+        sim["duration_s"] = change["duration_s"]
+    seeds = change.get("seeds", seeds)
+    version = change.get("version", version)
+    with pytest.raises(cforcing.ForcingFileError, match=key) as err:
+        cforcing.read_excitation(setup["files"]["E1"], hour, seeds, sim, version=version)
+    assert "E1.nc" in str(err.value)
+
+
+def test_a_job_without_a_file_for_one_of_its_hours_is_refused(setup):
+    cfg, plan = setup["cfg"], setup["plan"]
+    with pytest.raises(jobs.CatalogJobError, match="B1"):
+        jobs.run_chunk(cfg, [plan.rows[0]], setup["hours"], str(setup["hydro"]),
+                       forcing_files={"E1": setup["files"]["E1"]})
+
+
+def test_the_excitation_reads_only_the_forcing_sections(setup):
+    fcfg = cforcing.forcing_config(setup["cfg"])
+    assert set(fcfg) == {"constants", "ship", "berth", "hydro", "simulation"}
+    with pytest.raises(cforcing.ForcingFileError, match="simulation"):
+        cforcing.forcing_config({k: v for k, v in fcfg.items() if k != "simulation"})
