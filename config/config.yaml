@@ -83,6 +83,7 @@ simulation:
   ramp_s: 300.0              # run-up ramp, discarded from outputs (assumption)
   seeds: [11, 23, 37]        # three fixed seeds, Section 2.3.1
   radiation: state_space     # or: convolution
+  integrator: verlet         # one force evaluation per step (docs/solver.md); rk4: the reference
   effects:                   # name: parameters (presence enables the effect)
     first_order_waves: {}
     slow_drift: {}

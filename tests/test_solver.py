@@ -12,6 +12,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+import scipy.linalg
 import scipy.optimize
 import xarray as xr
 from capytaine.post_pro import rao as capytaine_rao
@@ -33,8 +34,8 @@ def db_coupled():
     return closed_form_database(coupling=0.3)
 
 
-def _forcing(db, force_fn, ramp, dur, dt=DT, radiation="state_space", **kw):
-    model = prepare_model(db, dt, radiation)
+def _forcing(db, force_fn, ramp, dur, dt=DT, radiation="state_space", integrator="verlet", **kw):
+    model = prepare_model(db, dt, radiation, integrator=integrator)
     n = int(round((ramp + dur) / dt))
     t = np.arange(2 * n + 1) * 0.5 * dt
     return make_forcing(model, force_fn(t), ramp_s=ramp, duration_s=dur, **kw), t
@@ -238,33 +239,72 @@ def _energy(fo, sys_, ds):
     return E
 
 
-def test_undamped_unforced_run_conserves_energy_to_rk4_accuracy():
-    """No radiation damping, constant off-berth force, geometrically nonlinear taut lines:
-    the total energy drifts < 0.5 % of the oscillation energy over 300 s at dt = 0.2 s
-    (measured 0.1 %: RK4's dissipation ~ (ω dt)⁶ per cycle at the 6 s heave/pitch modes),
-    and halving dt reduces the drift by ≥ 10 (RK4: energy error ∝ dt⁴–dt⁵; measured 32).  (Kinks of the tabulated
-    curves and slack/taut switching lower the local order; they are excluded here.)"""
-    db = closed_form_database(peak_damping=(0.0,) * 6)
+def _energy_system():
     full = ship_system(fender_gap=2.0, pretension=2.0e5, mbl=3.0e6, linear_lines=True)
     keep = [0, 1, 3, 4, 5, 7, 8]  # without the two 8 m springs, which would go slack
-    sys_ = dataclasses.replace(
+    return dataclasses.replace(
         full, line_names=[full.line_names[i] for i in keep], line_fairlead_B=full.line_fairlead_B[keep],
         line_bollard_E=full.line_bollard_E[keep], line_strain=full.line_strain[keep],
         line_tension=full.line_tension[keep], line_mbl=full.line_mbl[keep],
         line_pretension=full.line_pretension[keep], line_diameter=full.line_diameter[keep])
-    drift = {}
-    for dt in (0.2, 0.1):
-        fo, _ = _forcing(db, lambda t: np.tile(OFF_BERTH, (t.size, 1)), 0.0, 300.0, dt=dt, radiation="none")
-        ds = run_system(fo, sys_, initial_offset=[0.1, 0.05, 0.05, 0.01, 0.002, 0.002])
-        assert not ds.attrs["failed"]
-        assert np.isnan(ds.line_broken_time.values).all() and float(ds.fender_reaction.max()) == 0.0
-        assert float(ds.line_tension.min()) > 0.0  # smooth regime: no slack/taut switching
-        E = _energy(fo, sys_, ds)
-        E_eq = _energy(fo, sys_, ds.isel(time=[0]).assign(motion=ds.equilibrium.expand_dims(time=1),
-                                                        velocity=ds.velocity.isel(time=[0]) * 0))[0]
-        drift[dt] = np.max(np.abs(E - E[0])) / (E[0] - E_eq)
+
+
+def _energy_error(integrator, dt, dur):
+    """Relative energy error ``(E(t) − E(0)) / (E(0) − E_eq)`` of the undamped, unforced
+    moored ship (no radiation damping, constant off-berth force, geometrically nonlinear
+    taut lines), with the run and the time axis."""
+    db = closed_form_database(peak_damping=(0.0,) * 6)
+    sys_ = _energy_system()
+    fo, _ = _forcing(db, lambda t: np.tile(OFF_BERTH, (t.size, 1)), 0.0, dur, dt=dt, radiation="none",
+                     integrator=integrator)
+    ds = run_system(fo, sys_, initial_offset=[0.1, 0.05, 0.05, 0.01, 0.002, 0.002])
+    assert not ds.attrs["failed"]
+    assert np.isnan(ds.line_broken_time.values).all() and float(ds.fender_reaction.max()) == 0.0
+    assert float(ds.line_tension.min()) > 0.0  # smooth regime: no slack/taut switching
+    E = _energy(fo, sys_, ds)
+    E_eq = _energy(fo, sys_, ds.isel(time=[0]).assign(motion=ds.equilibrium.expand_dims(time=1),
+                                                    velocity=ds.velocity.isel(time=[0]) * 0))[0]
+    return (E - E[0]) / (E[0] - E_eq), ds, fo, sys_
+
+
+def test_undamped_unforced_run_conserves_energy_to_rk4_accuracy():
+    """RK4 (``simulation.integrator: rk4``), no radiation damping, constant off-berth
+    force, geometrically nonlinear taut lines: the total energy drifts < 0.5 % of the
+    oscillation energy over 300 s at dt = 0.2 s (measured 0.1 %: RK4's dissipation
+    ~ (ω dt)⁶ per cycle at the 6 s heave/pitch modes), and halving dt reduces the drift
+    by ≥ 10 (RK4: energy error ∝ dt⁴–dt⁵; measured 32).  (Kinks of the tabulated curves
+    and slack/taut switching lower the local order; they are excluded here.)"""
+    drift = {dt: np.max(np.abs(_energy_error("rk4", dt, 300.0)[0])) for dt in (0.2, 0.1)}
     assert drift[0.2] < 5e-3, drift
     assert drift[0.2] / drift[0.1] > 10, drift
+
+
+def test_verlet_energy_error_is_bounded_second_order_and_does_not_drift():
+    """Velocity Verlet (the default) on the same conservative system is symplectic
+    (Hairer, Lubich & Wanner, *Geometric Numerical Integration*, 2006, §I.1.4, §IX.3):
+    the energy error oscillates without secular drift and is O(dt²).
+
+    * bound: for ``q̈ = −ω² q`` the scheme conserves ``v² + ω² q² (1 − (ω dt)²/4)``
+      exactly, so ``E = ½(v² + ω²q²)`` departs from its initial value by at most
+      ``(ω dt)²/4`` of the oscillation energy; with ω_max the highest natural
+      frequency of the linearised moored ship (M + A∞, C + K_mooring) this bounds the
+      error at dt = 0.2 s (measured 0.82 % against the bound ≈ 1.1 %);
+    * order: halving dt divides the error by 4 ± 10 % (measured 4.00);
+    * no drift: the mean error over the last 150 s of 600 s equals that over the first
+      150 s within 5 % of the error amplitude (measured 0.2 %; RK4 loses energy
+      linearly in time)."""
+    err, ds, fo, sys_ = _energy_error("verlet", 0.2, 600.0)
+    err_h, *_ = _energy_error("verlet", 0.1, 600.0)
+    K = _mooring_stiffness(sys_, ds.equilibrium.values)
+    w2 = scipy.linalg.eigvals(fo.model.Chs + K, fo.model.Mtot).real
+    bound = (np.sqrt(w2.max()) * 0.2) ** 2 / 4
+    amp = np.max(np.abs(err))
+    assert amp <= bound, (amp, bound)
+    ratio = amp / np.max(np.abs(err_h))
+    assert 3.6 < ratio < 4.4, ratio
+    t = ds.time.values
+    first, last = err[t < 150.0].mean(), err[t >= t[-1] - 150.0].mean()
+    assert abs(last - first) < 0.05 * amp, (first, last, amp)
 
 
 def test_same_seed_is_bit_identical_in_batch_and_separate_runs(db_coupled):

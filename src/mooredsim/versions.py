@@ -8,7 +8,7 @@ change alters numbers (physics, numerics, defaults); do not bump it for refactor
 
 HYDRO = "1"  # hull mesh, Capytaine sweep, retardation functions, state-space fits
 FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
-SOLVER = "2"  # Cummins integrator, lines, fenders, effects
+SOLVER = "3"  # Cummins integrator (verlet default since 3), lines, fenders, effects
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics
 CAMPAIGN = "1"  # measurement format, sensor model, synthetic campaign
 DIAGNOSIS = "1"  # residual maps, candidate signatures, ranking

@@ -150,6 +150,7 @@ properties:
         uniqueItems: true
         items: {type: integer, minimum: 0}
       radiation: {enum: [state_space, convolution], default: state_space}
+      integrator: {enum: [verlet, rk4], default: verlet}
       effects:
         type: object
         default: {}

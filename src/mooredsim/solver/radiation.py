@@ -87,6 +87,13 @@ class Radiation:
     dn_infl: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     dn_off: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # offsets after the modal states
     nz_kernel: int = 0  # 2 n_p + n_r + Σ dn_order
+    # exact one-step discretisation for the verlet integrator (:func:`step_discretisation`),
+    # first-order hold of the input over one step dt
+    md_e: np.ndarray = field(default_factory=lambda: np.zeros((0, 6)))  # (n_p, 6) p q g0₁ g0₂ g1₁ g1₂
+    mr_e: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (n_r, 3) φ γ0 γ1
+    dn_Phi: np.ndarray = field(default_factory=lambda: np.zeros((0, 1, 1)))  # (n_d, r, r) e^{A dt}
+    dn_G0: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))  # (n_d, r)
+    dn_G1: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))  # (n_d, r)
 
 
 #: eigenvector-matrix condition number above which a realisation stays dense
@@ -202,6 +209,79 @@ def modal_blocks(A, B, C, D, order, rad, infl):
     return md_f, md_io, mr_f, mr_io, md_D, dense
 
 
+def foh_discretisation(A, B, dt: float):
+    """Exact one-step map of ``ż = A z + B u`` for an input linear over the step
+    (first-order hold): ``z(t + dt) = Φ z(t) + Γ0 u(t) + Γ1 u(t + dt)``.
+
+    ``A`` (..., r, r) 1/s, ``B`` (..., r); returns ``Φ = e^{A dt}`` (..., r, r) and
+    ``Γ0``, ``Γ1`` (..., r) (s per unit input).  With ``P0 = ∫₀^dt e^{Aτ} dτ B`` and
+    ``P1 = ∫₀^dt τ e^{Aτ} dτ B``: ``Γ1 = P0 − P1/dt``, ``Γ0 = P1/dt``, both read off the
+    exponential of the augmented matrix ``[[A, B, 0], [0, 0, 1], [0, 0, 0]]·dt`` (Van
+    Loan 1978, *IEEE Trans. Automat. Control* 23(3), 395–404; Franklin, Powell &
+    Workman, *Digital Control of Dynamic Systems*, 3rd ed., 1998, §6.3.2 "triangle hold").
+    The map is exact for that input whatever ``|λ| dt`` (no stability limit: ``|e^{λ dt}|
+    < 1`` for every stable mode).
+    """
+    from scipy.linalg import expm
+
+    A = np.asarray(A, float)
+    B = np.asarray(B, float)
+    r = A.shape[-1]
+    M = np.zeros(A.shape[:-2] + (r + 2, r + 2))
+    M[..., :r, :r] = A * dt
+    M[..., :r, r] = B * dt
+    M[..., r, r + 1] = 1.0
+    # in the step-normalised time s = t/dt: column r is the response to u = 1 (P0),
+    # column r + 1 to the ramp u = s (Γ1)
+    E = expm(M)
+    Phi = E[..., :r, :r]
+    P0 = E[..., :r, r]
+    G1 = E[..., :r, r + 1]
+    G0 = P0 - G1
+    return np.ascontiguousarray(Phi), np.ascontiguousarray(G0), np.ascontiguousarray(G1)
+
+
+def step_discretisation(md_f, mr_f, dn_A, dn_B, dn_order, dt: float):
+    """:func:`foh_discretisation` of the kernel form (verlet integrator): ``md_e`` (n_p, 6)
+    rows ``p q g0₁ g0₂ g1₁ g1₂`` with ``Φ = [[p, q], [−q, p]] = e^{σ dt}[[cos ω dt,
+    sin ω dt], [−sin ω dt, cos ω dt]]`` for the block ``[[σ, ω], [−ω, σ]]`` with input
+    (1, 0); ``mr_e`` (n_r, 3) rows ``φ γ0 γ1``; ``dn_Phi, dn_G0, dn_G1`` of the dense
+    couplings (zero-padded to the stored size)."""
+    n_p = md_f.shape[0]
+    md_e = np.zeros((n_p, 6))
+    if n_p:
+        A = np.zeros((n_p, 2, 2))
+        A[:, 0, 0] = A[:, 1, 1] = md_f[:, 0]
+        A[:, 0, 1] = md_f[:, 1]
+        A[:, 1, 0] = -md_f[:, 1]
+        B = np.zeros((n_p, 2))
+        B[:, 0] = 1.0
+        Phi, G0, G1 = foh_discretisation(A, B, dt)
+        md_e[:, 0] = np.exp(md_f[:, 0] * dt) * np.cos(md_f[:, 1] * dt)
+        md_e[:, 1] = np.exp(md_f[:, 0] * dt) * np.sin(md_f[:, 1] * dt)
+        md_e[:, 2:4] = G0
+        md_e[:, 4:6] = G1
+    n_r = mr_f.shape[0]
+    mr_e = np.zeros((n_r, 3))
+    if n_r:
+        Phi, G0, G1 = foh_discretisation(mr_f[:, 0].reshape(n_r, 1, 1), np.ones((n_r, 1)), dt)
+        mr_e[:, 0] = np.exp(mr_f[:, 0] * dt)
+        mr_e[:, 1] = G0[:, 0]
+        mr_e[:, 2] = G1[:, 0]
+    n_d = len(dn_order)
+    if n_d == 0:
+        return md_e, mr_e, np.zeros((0, 1, 1)), np.zeros((0, 1)), np.zeros((0, 1))
+    rmax = dn_A.shape[1]
+    Phi = np.zeros((n_d, rmax, rmax))
+    G0 = np.zeros((n_d, rmax))
+    G1 = np.zeros((n_d, rmax))
+    for k in range(n_d):
+        r = int(dn_order[k])
+        if r:
+            Phi[k, :r, :r], G0[k, :r], G1[k, :r] = foh_discretisation(dn_A[k, :r, :r], dn_B[k, :r], dt)
+    return md_e, mr_e, Phi, G0, G1
+
+
 def convolution_weights(kernel_at, dt: float, memory_s: float):
     """``(G, gs)`` of the module docstring; ``kernel_at(tau) -> (len(tau), 6, 6)`` (infl, rad)."""
     n_lag = int(np.floor(memory_s / dt + 1e-9)) + 1
@@ -305,6 +385,8 @@ def build_radiation(hydro: xr.Dataset, dt: float, method: str, memory_s: float |
                     dn_rad=rad[dense], dn_infl=infl[dense], dn_off=dn_off, nz_kernel=int(nb2 + dn_order.sum()))
         if not dense.any():
             kern.update(dn_A=np.zeros((0, 1, 1)), dn_B=np.zeros((0, 1)), dn_C=np.zeros((0, 1)))
+        md_e, mr_e, dn_Phi, dn_G0, dn_G1 = step_discretisation(md_f, mr_f, kern["dn_A"], kern["dn_B"], dn_order, dt)
+        kern.update(md_e=md_e, mr_e=mr_e, dn_Phi=dn_Phi, dn_G0=dn_G0, dn_G1=dn_G1)
         return Radiation(0, np.ascontiguousarray(G), gs, *ss, **kern)
     else:
         mode = 2

@@ -58,10 +58,19 @@ class Model:
     Chs: np.ndarray  # (6, 6) hydrostatic stiffness about the CoG
     radiation: Radiation
     dt: float
+    integrator: str = "verlet"  # "verlet" (default) or "rk4" (reference), simulation.integrator
 
 
-def prepare_model(hydro: xr.Dataset, dt: float, radiation: str = "state_space", memory_s: float | None = None) -> Model:
-    """Invert ``M + A∞`` once and build the radiation arrays for ``radiation``."""
+INTEGRATORS = ("verlet", "rk4")
+
+
+def prepare_model(hydro: xr.Dataset, dt: float, radiation: str = "state_space", memory_s: float | None = None,
+                  integrator: str = "verlet") -> Model:
+    """Invert ``M + A∞`` once and build the radiation arrays for ``radiation``;
+    ``integrator`` (``simulation.integrator``) is ``"verlet"`` (one force evaluation per
+    step, second order, the default) or ``"rk4"`` (classic RK4, the reference)."""
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"simulation.integrator: expected one of {INTEGRATORS}, got {integrator!r}")
     for v in ("inertia_matrix", "added_mass_inf", "hydrostatic_stiffness"):
         if v not in hydro:
             raise ValueError(f"hydro database: {v} missing")
@@ -79,7 +88,7 @@ def prepare_model(hydro: xr.Dataset, dt: float, radiation: str = "state_space", 
             _log.warning("state-space radiation departs from the retardation kernel by more than %.0f %% "
                          "(relative RMS of the impulse response): %s; consider simulation.radiation: "
                          "convolution", 100 * SS_FIT_WARN, worst)
-    return Model(np.linalg.inv(M), M, C, build_radiation(hydro, dt, radiation, memory_s), float(dt))
+    return Model(np.linalg.inv(M), M, C, build_radiation(hydro, dt, radiation, memory_s), float(dt), integrator)
 
 
 @dataclass
@@ -158,7 +167,8 @@ def prepare_forcing(cfg: dict, hydro: xr.Dataset, hour_record: dict, hour_index:
     dt = float(sim["dt_s"])
     ramp = float(sim.get("ramp_s", 0.0))
     dur = float(sim["duration_s"])
-    model = prepare_model(hydro, dt, sim.get("radiation", "state_space"), cfg.get("hydro", {}).get("retardation", {}).get("memory_s"))
+    model = prepare_model(hydro, dt, sim.get("radiation", "state_space"),
+                          cfg.get("hydro", {}).get("retardation", {}).get("memory_s"), sim.get("integrator", "verlet"))
     t = time_grid(dt, ramp, dur)
     ctx = EffectContext(hydro=hydro, hour=hour_record, config=cfg, time=t, seed=int(seed), hour_index=int(hour_index))
     resolved = registry.resolve(sim.get("effects", {}), sim.get("user_effect_modules", ()))
@@ -218,6 +228,36 @@ def sensor_acceleration(x, v, a, sensor_B) -> np.ndarray:
     return out
 
 
+def integrate(mod, model: Model, F_exc, sa, x0, v0, eff_p, eff_off, max_trans, max_rot,
+              out_x, out_v, out_a, out_T, out_R, broken_time, *, integrator: str | None = None,
+              rad_mode: int | None = None, fenders=slice(None)):
+    """Call the generated integrator of ``mod`` for ``model.integrator`` (or
+    ``integrator``): ``F_exc`` ramped excitation on the dt/2 grid, ``sa`` from
+    :func:`system_arrays`, outputs filled in place.  ``rad_mode`` overrides the radiation
+    mode (2: no memory) and ``fenders`` selects fenders (benchmark parts).
+    Returns ``(status, last recorded step)``."""
+    rad = model.radiation
+    mode = rad.mode if rad_mode is None else int(rad_mode)
+    nz = rad.nz_kernel if mode == 0 else 0
+    fa = [np.ascontiguousarray(sa[k][fenders]) for k in ("f_pos", "f_defl", "f_reac", "f_h", "f_mu")]
+    common_sys = (sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"], sa["l_tension"], sa["mbl"], sa["broken"],
+                  fa[0], sa["half_beam"], fa[1], fa[2], fa[3], fa[4], sa["v_reg"], eff_p, eff_off,
+                  float(max_trans), float(max_rot), out_x, out_v, out_a, out_T, out_R, broken_time)
+    n = out_x.shape[0] - 1
+    which = model.integrator if integrator is None else integrator
+    if which == "verlet":
+        return mod.integrate_verlet(
+            n, model.dt, F_exc, model.Minv, model.Chs, sa["x_ref"], x0, v0, mode, rad.G, rad.gs,
+            rad.md_f, rad.md_io, rad.mr_f, rad.mr_io, rad.md_D, rad.md_e, rad.mr_e, rad.dn_Phi, rad.dn_G0,
+            rad.dn_G1, rad.dn_C, rad.dn_D, rad.dn_order, rad.dn_rad, rad.dn_infl, rad.dn_off, nz, *common_sys)
+    if which == "rk4":
+        return mod.integrate(
+            n, model.dt, F_exc, model.Minv, model.Chs, sa["x_ref"], x0, v0, mode, rad.G, rad.gs,
+            rad.md_f, rad.md_io, rad.mr_f, rad.mr_io, rad.md_D, rad.dn_A, rad.dn_B, rad.dn_C, rad.dn_D,
+            rad.dn_order, rad.dn_rad, rad.dn_infl, rad.dn_off, nz, *common_sys)
+    raise ValueError(f"simulation.integrator: expected one of {INTEGRATORS}, got {which!r}")
+
+
 def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_offset=None,
                max_offset_m: float = 50.0, max_angle_rad: float = 0.5, apply_system_effects: bool = True) -> xr.Dataset:
     """Integrate one mooring system under ``forcing``; never raises for a failed run.
@@ -255,15 +295,9 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
         x0 = x_eq.copy()
         if initial_offset is not None:
             x0 = x0 + np.asarray(initial_offset, float)
-        status, last = mod.integrate(
-            n, dt, forcing.ramped(f_mean), m.Minv, m.Chs, sa["x_ref"], x0, np.zeros(6), rad.mode, rad.G, rad.gs,
-            rad.md_f, rad.md_io, rad.mr_f, rad.mr_io, rad.md_D, rad.dn_A, rad.dn_B, rad.dn_C, rad.dn_D, rad.dn_order,
-            rad.dn_rad, rad.dn_infl,
-            rad.dn_off, rad.nz_kernel,
-            sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"], sa["l_tension"], sa["mbl"], sa["broken"],
-            sa["f_pos"], sa["half_beam"], sa["f_defl"], sa["f_reac"], sa["f_h"], sa["f_mu"], sa["v_reg"],
-            forcing.eff_p, forcing.eff_off, float(max_offset_m), float(max_angle_rad),
-            out_x, out_v, out_a, out_T, out_R, broken_time)
+        status, last = integrate(mod, m, forcing.ramped(f_mean), sa, x0, np.zeros(6), forcing.eff_p, forcing.eff_off,
+                                 float(max_offset_m), float(max_angle_rad), out_x, out_v, out_a, out_T, out_R,
+                                 broken_time)
         if status != 0:
             failed, reason = True, f"{STATUS[int(status)]} at t = {last * dt - forcing.ramp_s:.1f} s"
             for arr in (out_x, out_v, out_a, out_T, out_R):
@@ -289,6 +323,7 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
                 "line": names, "fender": fnames},
         attrs={"failed": bool(failed), "failure_reason": reason, "dt_s": dt, "ramp_s": forcing.ramp_s,
                "radiation": {0: "state_space", 1: "convolution", 2: "none"}[rad.mode],
+               "integrator": m.integrator,
                "state_effects": ",".join(e.name for e, _ in forcing.state_effects),
                "sensor_B_m": np.asarray(sensor_B, float)},
     )
