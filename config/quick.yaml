@@ -30,3 +30,4 @@ catalog:
 diagnosis:                      # fewer model seeds and calibration steps than the default (6, 8)
   n_seeds: 3
   max_evals: 4
+  max_evals_shape: 4

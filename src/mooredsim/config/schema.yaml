@@ -298,6 +298,7 @@ properties:
       segment_s: {anyOf: [{type: "null"}, {type: number, exclusiveMinimum: 0}], default: null}
       calibrate: {type: boolean, default: true}
       max_evals: {type: integer, minimum: 1, default: 8}
+      max_evals_shape: {type: integer, minimum: 0, default: 12}
       candidates: {anyOf: [{type: "null"}, {type: array, items: {type: string}}], default: null}
       sensor: {anyOf: [{type: "null"}, {type: object}], default: null}
       catalog_config_id: {anyOf: [{type: "null"}, {type: integer, minimum: 0}], default: null}
