@@ -158,3 +158,50 @@ def test_chunks_partition_the_ids_in_order():
     assert [chunk_name(i, 162) for i in (0, 161)] == ["c000", "c161"]
     with pytest.raises(StoreError, match="chunk_size"):
         chunk_ids([1], 0)
+
+
+# --- the fast paths of a job (numbers unchanged) -----------------------------------------
+
+def test_column_nanmax_equals_numpy_nanmax_bit_for_bit():
+    """Reference numpy.nanmax(axis=0); exact (a maximum is exact); NaN columns stay NaN."""
+    from mooredsim.catalog.store import column_nanmax
+
+    rng = np.random.default_rng(3)
+    a = rng.normal(size=(5001, 7)) * 1e5
+    a[rng.random(a.shape) < 0.1] = np.nan
+    a[:, 2] = np.nan  # a line absent (all NaN)
+    a[:40, 4] = np.nan  # a run failed after the start: leading NaN
+    a[:, 5] = 0.0  # a slack line
+    with np.errstate(invalid="ignore"), pytest.warns(RuntimeWarning):
+        ref = np.nanmax(a, axis=0)
+    got = column_nanmax(a)
+    assert np.array_equal(got, ref, equal_nan=True) and np.isnan(got[2]) and got[5] == 0.0
+    assert column_nanmax(np.zeros((0, 3))).shape == (3,) and np.isnan(column_nanmax(np.zeros((0, 3)))).all()
+
+
+def test_array_summaries_fill_the_store_exactly_like_summary_datasets():
+    """Reference: the accumulator fed analysis Datasets; exact equality of every variable
+    (the job passes plain arrays of summary_arrays after its first run)."""
+    from mooredsim.analysis.crossings import record_dt
+    from mooredsim.analysis.records import record_from_run
+    from mooredsim.analysis.skill import summary_arrays
+
+    runs = [_run(s, scale=1.0 + 0.1 * s, broken_at=50.0 if s == 2 else None) for s in range(3)]
+    acfg = store_analysis_cfg(ANALYSIS)
+    a = ChunkAccumulator([7], [{"hour_id": "E1", "event": "E", "plan": "c"}], [0, 1, 2], ["L1", "L2", "L9"], ["F01"])
+    b = ChunkAccumulator([7], [{"hour_id": "E1", "event": "E", "plan": "c"}], [0, 1, 2], ["L1", "L2", "L9"], ["F01"])
+    for s, run in enumerate(runs):
+        a.add(7, "E1", s, run, _summary(run))
+        rec = record_from_run(run)
+        b.add(7, "E1", s, run, _summary(run) if s == 0 else summary_arrays(rec.values, record_dt(rec), acfg))
+    da, db = a.to_dataset(), b.to_dataset()
+    assert set(da.data_vars) == set(db.data_vars) and "pdf" in db
+    for v in da.data_vars:
+        assert np.array_equal(da[v].values, db[v].values, equal_nan=True), v
+    # maxima are those of the run, NaN for a line outside the plan
+    assert da["line_tension_max"].values[0, 0, 1, 1] == np.float32(runs[1]["line_tension"].values[:, 1].max())
+    assert np.isnan(da["line_tension_max"].values[..., 2]).all()
+    assert bool(da["line_broken"].values[0, 0, 2, 0]) and not bool(da["line_broken"].values[0, 0, 1, 0])
+    with pytest.raises(StoreError, match="Dataset"):
+        ChunkAccumulator([7], [{"hour_id": "E1", "event": "E", "plan": "c"}], [0], ["L1", "L2"], ["F01"]).add(
+            7, "E1", 0, runs[0], summary_arrays(record_from_run(runs[0]).values, DT, acfg))

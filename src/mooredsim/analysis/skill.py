@@ -64,36 +64,56 @@ def summarise(record: xr.DataArray, analysis_cfg: dict) -> xr.Dataset:
                          "(use summarise_seeds for a seed dimension)")
     dt = record_dt(record)
     x = np.ascontiguousarray(record.values, dtype=np.float64)
-    waves = wave_series(x, dt)
+    arr = summary_arrays(x, dt, analysis_cfg)
     widths, nb = pdfs.series_widths(analysis_cfg), pdfs.n_bins(analysis_cfg)
-    values = [waves[p][c] for p in ("H_PP", "A_ZP", "T_ZZ") for c in range(len(CHANNEL_NAMES))]
-    masses, counts = pdfs.histogram_masses(values, widths, nb)
-    data, coords = pdfs.pdf_parts(masses, counts, widths, nb)
+    data, coords = pdfs.pdf_parts(arr["pdf"], arr["n_values"], widths, nb)
     seg, fmax = float(analysis_cfg["segment_s"]), float(analysis_cfg["f_max_hz"])
-    f, S = spectra.welch_spectra(x, dt, seg, fmax)
-    pianc = stats.pianc_from_waves(x, waves)
     per_channel = "channel unit (channel_units)"
     coords.update({
         "channel": list(CHANNEL_NAMES), "channel_units": ("channel", list(CHANNEL_UNITS)),
-        "f": ("f", f, {"units": "Hz"}),
+        "f": ("f", arr["f"], {"units": "Hz"}),
         "spectrum_units": ("channel", [f"({u})2 Hz-1" for u in CHANNEL_UNITS]),
     })
     data.update({
-        "spectrum": (("channel", "f"), S, {"units": "channel unit squared per Hz (spectrum_units)",
-                                           "long_name": "one-sided Welch power spectral density"}),
-        "A_s": ("channel", pianc["A_s"], {"units": per_channel, "long_name": "significant amplitude (mean of highest third of A_ZP)"}),
-        "T_s": ("channel", pianc["T_s"], {"units": "s", "long_name": "mean T_ZZ of the highest third of A_ZP"}),
-        "A_max": ("channel", pianc["A_max"], {"units": per_channel, "long_name": "maximum amplitude from the mean position"}),
-        "T_max": ("channel", pianc["T_max"], {"units": "s", "long_name": "T_ZZ of the wave with the largest A_ZP"}),
-        "mean": ("channel", np.asarray(waves["mean"]), {"units": per_channel}),
-        "std": ("channel", np.asarray(waves["std"]), {"units": per_channel, "long_name": "standard deviation (ddof 0)"}),
-        "n_waves": ("channel", np.array([w.size for w in waves["T_ZZ"]]), {"units": "1"}),
+        "spectrum": (("channel", "f"), arr["spectrum"], {"units": "channel unit squared per Hz (spectrum_units)",
+                                                         "long_name": "one-sided Welch power spectral density"}),
+        "A_s": ("channel", arr["A_s"], {"units": per_channel, "long_name": "significant amplitude (mean of highest third of A_ZP)"}),
+        "T_s": ("channel", arr["T_s"], {"units": "s", "long_name": "mean T_ZZ of the highest third of A_ZP"}),
+        "A_max": ("channel", arr["A_max"], {"units": per_channel, "long_name": "maximum amplitude from the mean position"}),
+        "T_max": ("channel", arr["T_max"], {"units": "s", "long_name": "T_ZZ of the wave with the largest A_ZP"}),
+        "mean": ("channel", arr["mean"], {"units": per_channel}),
+        "std": ("channel", arr["std"], {"units": per_channel, "long_name": "standard deviation (ddof 0)"}),
+        "n_waves": ("channel", arr["n_waves"], {"units": "1"}),
     })
     attrs = {
         "dt_s": dt, "duration_s": dt * x.shape[1], "segment_s": seg, "f_max_hz": fmax,
         "pdf_n_bins": nb, "analysis_version": versions.ANALYSIS,
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)
+
+
+#: the data variables of a summary, in the order of :func:`summarise`
+SUMMARY_VARIABLES = ("pdf", "n_values", "spectrum", "A_s", "T_s", "A_max", "T_max", "mean", "std", "n_waves")
+
+
+def summary_arrays(x: np.ndarray, dt: float, analysis_cfg: dict) -> dict:
+    """The numbers of :func:`summarise` as plain arrays, without the Dataset.
+
+    ``x`` (channel, time) finite values in SI, channels in the order of
+    :data:`mooredsim.conventions.CHANNEL_NAMES`, uniform step ``dt`` (s); no checks
+    (:func:`summarise` checks the record).  Returns :data:`SUMMARY_VARIABLES` (numpy
+    arrays, the same values :func:`summarise` wraps) and ``f`` (Hz).  The catalog
+    jobs call it for every run once the layout of the summaries is known.
+    """
+    waves = wave_series(x, dt)
+    widths, nb = pdfs.series_widths(analysis_cfg), pdfs.n_bins(analysis_cfg)
+    values = [waves[p][c] for p in ("H_PP", "A_ZP", "T_ZZ") for c in range(len(CHANNEL_NAMES))]
+    masses, counts = pdfs.histogram_masses(values, widths, nb)
+    f, S = spectra.welch_spectra(x, dt, float(analysis_cfg["segment_s"]), float(analysis_cfg["f_max_hz"]))
+    pianc = stats.pianc_from_waves(x, waves)
+    return {"pdf": masses, "n_values": counts, "spectrum": S, "A_s": pianc["A_s"], "T_s": pianc["T_s"],
+            "A_max": pianc["A_max"], "T_max": pianc["T_max"], "mean": np.asarray(waves["mean"]),
+            "std": np.asarray(waves["std"]), "n_waves": np.array([w.size for w in waves["T_ZZ"]]), "f": f}
 
 
 def summarise_seeds(model: xr.DataArray, analysis_cfg: dict) -> xr.Dataset:

@@ -108,13 +108,20 @@ def write_excitation(cfg: dict, hour: dict, hydro_path, out_path, *, version: st
     """Workflow entry of ``catalog_forcing``: one hour's excitation file, atomically.
 
     float64 without compression or scale factors, so that it reads back bit for bit.
+    The file's attributes record the job's CPU seconds at entry (``cpu_startup_s``) and
+    for the synthesis (``cpu_s``) and its peak RSS (``max_rss_mb``).
     """
+    from mooredsim.catalog.jobs import process_cost
     from mooredsim.io.atomic import write_netcdf
     from mooredsim.io.logs import setup_logging
 
+    start = process_cost()
     setup_logging(log_path)
     seeds = cfg["simulation"]["seeds"]
     ds = excitation_dataset(cfg, hydro_path, hour, seeds, version=version)
+    end = process_cost()
+    ds.attrs.update({"cpu_startup_s": round(start["cpu_s"], 3), "cpu_s": round(end["cpu_s"] - start["cpu_s"], 3),
+                     "max_rss_mb": round(end["max_rss_mb"], 1)})
     enc = {"excitation": {"dtype": "float64", "zlib": False, "_FillValue": None},
            "time": {"dtype": "float64", "_FillValue": None}}
     write_netcdf(ds, out_path, encoding=enc)

@@ -142,6 +142,24 @@ def summarise_run(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None =
     return summarise(model_record(run, sensor_cfg), analysis_cfg)
 
 
+def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None = None) -> dict | None:
+    """:func:`summarise_run` as plain arrays (:func:`mooredsim.analysis.skill.summary_arrays`).
+
+    The same record and numbers without building the summary Dataset; the store's
+    layout comes from one :func:`summarise_run` Dataset per job.
+    """
+    from mooredsim.analysis.crossings import check_record, record_dt
+    from mooredsim.analysis.skill import check_analysis_cfg, summary_arrays
+    from mooredsim.campaign.chain import model_record
+
+    if bool(run.attrs.get("failed", False)):
+        return None
+    check_analysis_cfg(analysis_cfg)
+    record = model_record(run, sensor_cfg)
+    check_record(record)
+    return summary_arrays(np.ascontiguousarray(record.values, dtype=np.float64), record_dt(record), analysis_cfg)
+
+
 def simulate_run(cfg: dict, hydro, catalog_row, hour: dict, seed: int) -> xr.Dataset:
     """The full solver Dataset of one (configuration, hour, seed), as a job runs it.
 
@@ -272,7 +290,10 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
                 timings["run_s"] += ta - tr
                 if on_run is not None:
                     on_run(cid, str(hour["hour_id"]), seed, run)
-                summary = summarise_run(run, acfg, sensor)
+                if acc.has_layout:
+                    summary = summarise_run_arrays(run, acfg, sensor)
+                else:
+                    summary = summarise_run(run, acfg, sensor)
                 if summary is None:
                     n_failed += 1
                     log.warning("configuration %d, hour %s, seed %d: run failed (%s)", cid,

@@ -31,6 +31,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numba
 import numpy as np
 import xarray as xr
 
@@ -54,6 +55,32 @@ def _fill_for(dtype) -> object:
     if np.issubdtype(dtype, np.bool_):
         return False
     return 0
+
+
+@numba.njit(cache=True)
+def _column_nanmax(a, out):
+    """``out[j] = nanmax(a[:, j])`` (NaN for an all-NaN or empty column); pure.
+
+    One pass over the C-ordered (time, column) array, equal to ``numpy.nanmax(a,
+    axis=0)`` (a maximum is exact), without its copy and strided reduction.
+    """
+    n, m = a.shape
+    for j in range(m):
+        out[j] = np.nan
+    for i in range(n):
+        for j in range(m):
+            v = a[i, j]
+            if v == v and not (out[j] >= v):
+                out[j] = v
+
+
+def column_nanmax(a) -> np.ndarray:
+    """Maximum over the first axis of a (time, column) array ignoring NaN (see
+    :func:`_column_nanmax`); a column with no finite sample gives NaN."""
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    out = np.empty(a.shape[1])
+    _column_nanmax(a, out)
+    return out
 
 
 class ChunkAccumulator:
@@ -100,6 +127,11 @@ class ChunkAccumulator:
         except KeyError as err:
             raise StoreError(f"run ({config_id}, {hour_id}, {seed}) is not part of this job: {err}") from None
 
+    @property
+    def has_layout(self) -> bool:
+        """True once a summary Dataset has fixed the layout of the summaries."""
+        return self._summary_template is not None
+
     def _init_summary(self, summary: xr.Dataset) -> None:
         self._summary_template = summary
         for name, var in summary.data_vars.items():
@@ -109,32 +141,37 @@ class ChunkAccumulator:
     def add(self, config_id, hour_id, seed, run: xr.Dataset, summary: xr.Dataset | None) -> None:
         """Record one run: the solver Dataset ``run`` and its analysis ``summary``.
 
-        ``summary`` is None for a failed run (its summaries stay NaN).  ``run`` must
+        ``summary`` is None for a failed run (its summaries stay NaN); a Dataset of
+        :func:`mooredsim.analysis.skill.summarise` (the first one fixes the layout:
+        dims, coordinates, attributes) or, after that, the mapping of plain arrays of
+        :func:`mooredsim.analysis.skill.summary_arrays`.  ``run`` must
         carry ``line_tension`` (time, line), ``fender_reaction`` (time, fender),
         ``line_broken_time`` (line) and the attribute ``failed``.
         """
         i, j, k = self._index(config_id, hour_id, seed)
         failed = bool(run.attrs.get("failed", False))
         self.failed[i, j, k] = failed
-        tens = run["line_tension"]
-        for n, tmax in zip(tens["line"].values, np.nanmax(tens.values, axis=0) if tens.sizes["time"] else []):
-            self.line_tension_max[i, j, k, self._li[str(n)]] = tmax
-        bt = run["line_broken_time"]
-        for n, t in zip(bt["line"].values, bt.values):
-            li = self._li[str(n)]
-            self.line_broken_time[i, j, k, li] = t
-            self.line_broken[i, j, k, li] = bool(np.isfinite(t))
-        fr = run["fender_reaction"]
-        for n, rmax in zip(fr["fender"].values, np.nanmax(fr.values, axis=0) if fr.sizes["time"] else []):
-            self.fender_reaction_max[i, j, k, self._fi[str(n)]] = rmax
+        var = run.variables
+        lines = [self._li[str(n)] for n in var["line"].values]
+        if var["line_tension"].shape[0]:
+            self.line_tension_max[i, j, k, lines] = column_nanmax(var["line_tension"].values)
+        bt = np.asarray(var["line_broken_time"].values, dtype=float)
+        self.line_broken_time[i, j, k, lines] = bt
+        self.line_broken[i, j, k, lines] = np.isfinite(bt)
+        fenders = [self._fi[str(n)] for n in var["fender"].values]
+        if var["fender_reaction"].shape[0]:
+            self.fender_reaction_max[i, j, k, fenders] = column_nanmax(var["fender_reaction"].values)
         if summary is None or failed:
             return
         if self._summary_template is None:
+            if not isinstance(summary, xr.Dataset):
+                raise StoreError("the first summary of a job must be a Dataset (it defines the layout)")
             self._init_summary(summary)
+        values = summary.variables if isinstance(summary, xr.Dataset) else summary
         for name, arr in self._summary.items():
-            if name not in summary:
+            if name not in values:
                 raise StoreError(f"summary of run ({config_id}, {hour_id}, {seed}) lacks {name!r}")
-            vals = summary[name].values
+            vals = np.asarray(values[name].values if isinstance(summary, xr.Dataset) else values[name])
             if vals.shape != arr.shape[3:]:
                 raise StoreError(
                     f"summary {name!r} of run ({config_id}, {hour_id}, {seed}) has shape {vals.shape}, "
