@@ -135,12 +135,15 @@ def test_free_long_waves_rank_infragravity_first_and_calibration_cuts_the_error(
     strength cuts the joint error by more than half (a model that reproduced the truth
     within the noise would reach the noise floor, ≈ 1)."""
     sc = next(s for s in SY.scenarios() if s.name == "free_long_waves")
-    d = _diagnose(setup, prepared, sc, do_calibrate=True, max_evals=5)
+    d = _diagnose(setup, prepared, sc, do_calibrate=True, max_evals=5, max_evals_shape=0)
     assert d.ranking.verdict == "infragravity", d.text
     c = d.calibration
     assert c["error_after"] < 0.5 * c["error_before"], c
     labels = [e["label"] for e in d.history]
-    assert labels[0] == "baseline" and labels[1].startswith("+ infragravity") and "calibrated" in labels[2]
+    # baseline, + dose, one row per calibration evaluation, + calibrated
+    assert labels[0] == "baseline" and labels[1].startswith("+ infragravity") and "calibrated" in labels[-1]
+    assert len(labels) == 3 + len(c["evaluations"]) and all(x.startswith("  calibration") for x in labels[2:-1])
+    assert min(e["error"] for e in c["evaluations"]) == c["error_after"]
     assert "infragravity explains" in d.text.lower()
 
 

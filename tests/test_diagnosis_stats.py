@@ -237,3 +237,78 @@ def test_rank_refuses_misaligned_inputs():
         R.detect_and_rank(r, S, _null(noise, S))
     with pytest.raises(R.RankError, match="signed candidates"):
         R.detect_and_rank(_resid(noise, S), S, _null(noise, S), signed=["nope"])
+
+
+# ------------------------------------------------------------------ calibration search and signature SNR
+
+
+def _bowl_calibration(monkeypatch, optimum: dict, *, fail_below_vreg: float | None = None, **kw):
+    """calibrate() on a known objective: the joint error is a bowl in (μ, log v_reg)
+    with its minimum 1.0 at ``optimum``; the solver is replaced by this function, so the
+    test checks the search itself (bounds, both stages, the record of evaluations)."""
+    from mooredsim.diagnosis import calibrate as C
+    from mooredsim.diagnosis import signatures as SG
+
+    cand = SG.LIBRARY["fender_friction"]
+
+    def fake_error(setup, measured, sigma, effects, sensor_cfg, *, user_modules=()):
+        p = effects[cand.effect]
+        if fail_below_vreg is not None and p["v_reg_ms"] < fail_below_vreg:
+            raise SG.SignatureError("unstable run (test)")
+        return 1.0 + 4.0 * (p["mu"] - optimum["mu"]) ** 2 + (np.log(p["v_reg_ms"] / optimum["v_reg_ms"])) ** 2, None
+
+    monkeypatch.setattr(C, "error_of", fake_error)
+
+    class _Setup:
+        effects: dict = {}
+        sensor_cfg: dict = {}
+
+    return C.calibrate(_Setup(), None, None, cand, error_before=20.0, **kw), cand
+
+
+def test_calibration_searches_the_shape_parameters_within_their_bounds(monkeypatch):
+    """Property: with a shape parameter declared (the friction law's v_reg), the joint
+    Nelder–Mead stage reaches the optimum (μ 0.9, v_reg 3 mm/s) of a known bowl to 5 %
+    in μ and 15 % in v_reg with 40 evaluations, whereas the strength-only stage
+    (v_reg fixed at its default 10 mm/s) stays at error 1 + ln(10/3)² ≈ 2.45; every
+    evaluation is recorded, inside the bounds, and the reported optimum is the best
+    recorded one."""
+    c, cand = _bowl_calibration(monkeypatch, {"mu": 0.9, "v_reg_ms": 0.003}, max_evals=8, max_evals_shape=40)
+    assert c["error_strength_only"] > 2.0
+    assert abs(c["parameters"]["mu"] - 0.9) < 0.05 and abs(c["parameters"]["v_reg_ms"] / 0.003 - 1) < 0.15, c
+    assert c["error_after"] == min(e["error"] for e in c["evaluations"]) < 1.05
+    stages = {e["stage"] for e in c["evaluations"]}
+    assert stages == {"strength", "shape"}
+    lo, hi = cand.shape[0].bounds
+    assert all(lo <= e["params"]["v_reg_ms"] <= hi and 0.0 <= e["params"]["mu"] <= 1.5 for e in c["evaluations"])
+    assert c["config_line"].startswith("fender_coulomb_friction:") and "v_reg_ms" in c["config_line"]
+
+
+def test_calibration_budget_zero_keeps_the_strength_only_and_failures_count_as_infinite(monkeypatch):
+    """max_evals_shape = 0: only the strength stage runs (v_reg stays at its default);
+    a failed model run is recorded with its reason and J = inf, never chosen."""
+    c, _ = _bowl_calibration(monkeypatch, {"mu": 0.9, "v_reg_ms": 0.003}, max_evals=8, max_evals_shape=0)
+    assert {e["stage"] for e in c["evaluations"]} == {"strength"}
+    assert c["parameters"]["v_reg_ms"] == 0.01 and abs(c["parameters"]["mu"] - 0.9) < 0.05
+    c2, _ = _bowl_calibration(monkeypatch, {"mu": 0.9, "v_reg_ms": 0.0021}, fail_below_vreg=0.004,
+                              max_evals=6, max_evals_shape=30)
+    failed = [e for e in c2["evaluations"] if "failed" in e]
+    assert failed and all(e["error"] == np.inf for e in failed)
+    assert c2["parameters"]["v_reg_ms"] >= 0.004 and np.isfinite(c2["error_after"])
+
+
+def test_signature_snr_separates_a_signal_from_its_sampling_noise():
+    """Property of signature_snr: per-seed differences D = s + noise (σ = 1 per feature,
+    6 seeds, 150 features) give SNR ≈ ‖s‖ / √(150/6) — 0 ± 1.5 for s = 0 and ≈ 4 for
+    ‖s‖ = 20 (tolerance 30 %)."""
+    from mooredsim.diagnosis.signatures import signature_snr
+
+    rng = np.random.default_rng(11)
+    n, f = 6, 150
+    noise = rng.standard_normal((n, 3, f // 3))
+    D0 = xr.DataArray(noise, dims=("seed", "hour", "feature"))
+    s = rng.standard_normal((3, f // 3))
+    s *= 20.0 / np.linalg.norm(s)
+    D1 = xr.DataArray(noise + s[None], dims=("seed", "hour", "feature"))
+    assert signature_snr(D0) < 1.5
+    assert abs(signature_snr(D1) - 20.0 / np.sqrt(f / n)) < 0.3 * 20.0 / np.sqrt(f / n)

@@ -48,7 +48,8 @@ DEFAULTS = {
     "alpha": 0.01,  # family-wise false-alarm probability of the detection
     "segment_s": None,  # Welch segment; None: analysis.segment_s, at most a quarter of the record
     "calibrate": True,
-    "max_evals": 8,  # solver evaluations of the calibration (×seeds×hours runs each)
+    "max_evals": 8,  # solver evaluations of the strength calibration (×seeds×hours runs each)
+    "max_evals_shape": 12,  # evaluations of the joint search over strength + shape parameters (0: strength only)
     "candidates": None,  # subset of the library (names); None: all not already in the model
     "sensor": None,  # the model's sensor chain (mooredsim.campaign.sensor); None: campaign.sensor
     "catalog_config_id": None,  # mooring configuration of the model; None: catalog.reference Opt. 1 / row 0
@@ -208,7 +209,7 @@ def prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_modules
 
 
 def diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha: float = 0.01, do_calibrate: bool = True,
-             max_evals: int = 8, library=None, candidate_names=None, user_modules=(), hour_events=None,
+             max_evals: int = 8, max_evals_shape: int = 12, library=None, candidate_names=None, user_modules=(), hour_events=None,
              baseline_label: str = "baseline", prepared: Prepared | None = None,
              measured_records: dict | None = None) -> Diagnosis:
     """Run step 3 of the module docstring on a setup and measured features
@@ -246,16 +247,25 @@ def diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha: float = 0.01, do
         if do_calibrate:
             amp = float(ranking.table.iloc[0]["amplitude"])
             calib = calibrate(setup, measured, sigma, top, amplitude=amp, error_before=err0,
-                              max_evals=max_evals, user_modules=user_modules)
+                              max_evals=max_evals, max_evals_shape=max_evals_shape, user_modules=user_modules)
             calib["noise_floor"] = floor
             if top.parameter is not None:
-                hist.append(H.entry(f"+ {top.name} calibrated ({top.parameter} = {calib['value']:.3g})",
+                for k, ev in enumerate(calib["evaluations"], start=1):  # every evaluation of the search
+                    eff_k, sen_k = top.apply(setup.effects, setup.sensor_cfg, ev["params"][top.parameter],
+                                             {n: v for n, v in ev["params"].items() if n != top.parameter})
+                    hist.append(H.entry(f"  calibration {k} ({ev['stage']}): + {top.name} ({_params_text(ev['params'])})",
+                                        eff_k, ev["error"], floor, extra={"sensor": sen_k}))
+                hist.append(H.entry(f"+ {top.name} calibrated ({_params_text(calib['parameters'])})",
                                     calib["effects"], calib["error_after"], floor, extra={"sensor": calib["sensor"]}))
     text = W.summary_text(rmap, ranking, setup.bands, calib)
     d = Diagnosis(setup, measured, base, sigma, z, rmap, S, used, ranking, calib, hist, text, bha=bha,
                   dosed_error=dosed)
     d.summary = summary_of(d)
     return d
+
+
+def _params_text(params: dict) -> str:
+    return ", ".join(f"{k} = {v:.3g}" for k, v in params.items())
 
 
 def summary_of(d: Diagnosis) -> dict:
@@ -382,7 +392,7 @@ def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnos
                         duration_s=dur, segment_s=st["segment_s"])
     measured = measured_features(camp, setup)
     d = diagnose(setup, measured, alpha=float(st["alpha"]), do_calibrate=bool(st["calibrate"]),
-                 max_evals=int(st["max_evals"]), candidate_names=st["candidates"],
+                 max_evals=int(st["max_evals"]), max_evals_shape=int(st["max_evals_shape"]), candidate_names=st["candidates"],
                  user_modules=cfg["simulation"].get("user_effect_modules") or (),
                  hour_events=[h.get("event", "") for h in hours],
                  measured_records={h: max(camp.segments.get(h) or [camp.records[h]], key=lambda r: r.sizes["time"])

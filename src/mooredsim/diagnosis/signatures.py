@@ -14,10 +14,22 @@ returns the features ``(seed, hour, feature)`` of :mod:`mooredsim.diagnosis.resi
 The candidate library (:data:`LIBRARY`) lists, per candidate: the registered effect and
 its parameters at the *dose* used for the signature, the strength parameter that the
 calibration varies with its bounds, the value that means "absent" (``off``), whether
-the change may take either sign (stiffness, pretension, sea level), or, for the sensor
-candidate, the sensor-chain change.  The signature of candidate k is
+the change may take either sign (stiffness, pretension, sea level), the further
+calibratable parameters of its functional form with their bounds (:class:`Parameter`:
+the friction law's regularisation speed, the quadratic part of the roll damping, the
+bound waves' cut-off frequency, the gusts' surface drag coefficient), or, for the
+sensor candidate, the sensor-chain change.  The signature of candidate k is
 ``s_k = mean_seeds[F(model + dose_k) − F(model)] / (σ √(1 + 1/n_s))`` with the same
 seeds (common random numbers) as the baseline, so that the wave realisation cancels.
+
+A signature is itself a Monte Carlo estimate: with ``D_s = F_s(model + dose) −
+F_s(model)`` its error variance is ``Σ var_s(D) / n_s``.  Its signal-to-noise ratio is
+``SNR² = ‖mean_s D‖² / (Σ var_s(D) / n_s) − 1`` (the bias of ‖mean D‖² removed); a
+signature with SNR below :data:`SIGNATURE_MIN_SNR` points in a direction dominated by
+its own sampling error (cosine to the true direction ``SNR / √(1 + SNR²)`` < 0.95), so
+its dose is stepped up the ladder (×3 from ``off``) until the SNR is reached or the
+bound is (:func:`compute_signatures`).  This is what made slow drift at the study's
+small sea states undetectable before: its dose-1 signature was pure sampling noise.
 """
 
 from __future__ import annotations
@@ -42,8 +54,39 @@ log = logging.getLogger("mooredsim")
 SENSOR_STREAM = 9
 
 
+#: smallest signal-to-noise ratio of a signature (module docstring): cosine 0.95 between
+#: the estimated and the true signature direction
+SIGNATURE_MIN_SNR = 3.0
+
+
 class SignatureError(RuntimeError):
     """A model run of the diagnosis failed (names the hour, seed and effects)."""
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A calibratable parameter of a candidate's functional form (beyond its strength).
+
+    ``name`` is the effect parameter, ``bounds`` its calibration range (SI units of the
+    effect's schema), ``default`` the value of the signature runs and the start of the
+    calibration (None: the effect's default), ``log`` whether the search runs on
+    ``log(value)`` (positive scale parameters such as a speed) or on the value itself
+    (parameters whose range includes 0).
+    """
+
+    name: str
+    bounds: tuple[float, float]
+    default: float | None = None
+    log: bool = True
+
+    def __post_init__(self):
+        lo, hi = self.bounds
+        if not lo < hi:
+            raise SignatureError(f"parameter {self.name!r}: bounds {self.bounds} must be increasing")
+        if self.log and lo <= 0:
+            raise SignatureError(f"parameter {self.name!r}: a log-scale search needs bounds > 0, got {self.bounds}")
+        if self.default is not None and not lo <= self.default <= hi:
+            raise SignatureError(f"parameter {self.name!r}: default {self.default} outside bounds {self.bounds}")
 
 
 @dataclass(frozen=True)
@@ -60,19 +103,32 @@ class Candidate:
     params: dict = field(default_factory=dict)  # other parameters of the effect
     signed: bool = False
     sensor: dict | None = None  # sensor-chain change (sensor candidates)
+    shape: tuple = ()  # further calibratable parameters (Parameter), searched with the strength
 
-    def effect_params(self, value: float | None = None) -> dict:
+    def effect_params(self, value: float | None = None, shape: Mapping | None = None) -> dict:
+        """The effect's parameters at strength ``value`` (None: the dose) and shape
+        parameters ``shape`` (name → value; absent names take their ``default``)."""
         p = dict(self.params)
+        for par in self.shape:
+            if par.default is not None:
+                p[par.name] = float(par.default)
+        unknown = set(shape or {}) - {par.name for par in self.shape}
+        if unknown:
+            raise SignatureError(f"candidate {self.name!r}: unknown shape parameter(s) {sorted(unknown)}; "
+                                 f"declared: {[par.name for par in self.shape]}")
+        p.update({k: float(v) for k, v in (shape or {}).items()})
         if self.parameter is not None:
             p[self.parameter] = float(self.dose if value is None else value)
         return p
 
-    def apply(self, effects: Mapping, sensor_cfg: Mapping, value: float | None = None) -> tuple[dict, dict]:
-        """(effects, sensor config) of the model with this candidate at ``value`` (dose)."""
+    def apply(self, effects: Mapping, sensor_cfg: Mapping, value: float | None = None,
+              shape: Mapping | None = None) -> tuple[dict, dict]:
+        """(effects, sensor config) of the model with this candidate at ``value`` (dose)
+        and shape parameters ``shape``."""
         eff = copy.deepcopy(dict(effects))
         sen = copy.deepcopy(dict(sensor_cfg))
         if self.effect is not None:
-            eff[self.effect] = self.effect_params(value)
+            eff[self.effect] = self.effect_params(value, shape)
         if self.sensor is not None:
             sen.update(self.sensor)
         return eff, sen
@@ -96,18 +152,36 @@ class Candidate:
 #: the small roll rates of a moored ferry, B_eq = B₁ + √(8/π) σ_φ̇ B₂, so its strength
 #: is the linear-equivalent fraction of critical), stiffness and pretension ±30–50 %,
 #: sea level ±0.5 m (a third of the tidal range), current 0.3 m/s along the berth.
+#: Slow drift's strength is the error factor of Newman's approximation, which neglects
+#: the off-diagonal QTF and, in shallow water, the second-order set-down potential;
+#: the full QTF exceeds Newman's estimate by several times at low difference
+#: frequencies in shallow basins (Pinkster 1980, *Low frequency second order wave
+#: exciting forces on floating structures*, PhD thesis TU Delft, Ch. 4; van der Molen
+#: 2006, PhD thesis TU Delft, Ch. 3), hence bounds up to 20.
+#:
+#: Shape parameters (:class:`Parameter`, calibrated with the strength): the friction
+#: law's regularisation speed v_reg (2 mm/s–5 cm/s; the lower bound keeps the
+#: explicit integrator stable at dt = 0.2 s: the damping rate μR/(v_reg m) stays
+#: below ~1/dt for the fender reactions R ≲ 2 MN of the study), the non-dimensional
+#: quadratic roll damping B₂/(ρ∇B²) of Ikeda (0–0.2; Himeno 1981, Univ. Michigan
+#: report 239, gives 0.01–0.1 for ship sections with bilge keels), the bound waves'
+#: upper cut-off frequency (0.02–0.08 Hz), and the wind gusts' surface drag
+#: coefficient κ of Davenport's spectrum (0.001–0.02; DNV-RP-C205 §2.3.2 gives
+#: 0.001–0.005 over open sea, higher over a port's built-up shore).
 LIBRARY: dict[str, Candidate] = {c.name: c for c in (
-    Candidate("slow_drift", "slowly varying wave drift (Newman)", "slow_drift", "strength", 1.0, 0.0, (0.0, 5.0)),
+    Candidate("slow_drift", "slowly varying wave drift (Newman)", "slow_drift", "strength", 1.0, 0.0, (0.0, 20.0)),
     Candidate("infragravity", "bound infragravity long waves (set-down)", "bound_long_waves", "strength",
-              1.0, 0.0, (0.0, 30.0)),
+              1.0, 0.0, (0.0, 30.0), shape=(Parameter("f_max_hz", (0.02, 0.08), 0.04),)),
     Candidate("wind_gusts", "wind with Davenport gusts", "wind", "strength", 1.0, 0.0, (0.0, 4.0),
-              params={"gusts": True, "spectrum": "davenport"}),
-    Candidate("fender_friction", "Coulomb friction on the fender faces (smoothed)", "fender_friction", "mu",
-              0.8, 0.3, (0.0, 1.5), signed=True),
+              params={"gusts": True, "spectrum": "davenport"},
+              shape=(Parameter("kappa", (0.001, 0.02), 0.003),)),
+    Candidate("fender_friction", "Coulomb friction on the fender faces (smoothed)", "fender_coulomb_friction",
+              "mu", 0.8, 0.3, (0.0, 1.5), signed=True, shape=(Parameter("v_reg_ms", (0.002, 0.05), 0.01),)),
     Candidate("fender_hysteresis", "fender unloading hysteresis", "fender_hysteresis", "fraction",
               0.2, 0.0, (0.0, 0.2)),
     Candidate("roll_damping", "quadratic roll damping (Ikeda), linear-equivalent fraction of critical",
-              "quadratic_roll_damping", "linear_fraction_critical", 0.03, 0.0, (0.0, 0.2)),
+              "quadratic_roll_damping", "linear_fraction_critical", 0.03, 0.0, (0.0, 0.2),
+              shape=(Parameter("b2_nondim", (0.0, 0.2), 0.0, log=False),)),
     Candidate("mooring_stiffness", "error of the line load-elongation stiffness", "mooring_stiffness_error",
               "factor", 1.4, 1.0, (0.4, 2.5), signed=True),
     Candidate("pretension", "error of the line pretensions", "pretension_error", "factor", 1.5, 1.0,
@@ -218,15 +292,35 @@ def candidates_for(setup: Setup, library: Mapping[str, Candidate] | None = None)
     return [c for c in lib.values() if not c.present_in(setup.effects, setup.sensor_cfg)]
 
 
-def dose_ladder(c: Candidate, ratio: float = 3.0) -> list[float | None]:
-    """The doses of a candidate's signatures: its dose and ``off + ratio (dose − off)``
-    (clipped to the bounds; a candidate without a strength has one signature)."""
-    if c.parameter is None:
-        return [None]
+def next_dose(c: Candidate, dose: float, ratio: float = 3.0) -> float:
+    """The dose ``ratio`` times as far from ``off`` as ``dose``, clipped to the bounds."""
     off = c.off if c.off is not None else 0.0
     lo, hi = c.bounds
-    strong = float(np.clip(off + ratio * (c.dose - off), lo, hi))
-    return [float(c.dose)] + ([strong] if abs(strong - c.dose) > 1e-12 else [])
+    return float(np.clip(off + ratio * (dose - off), lo, hi))
+
+
+def dose_ladder(c: Candidate, ratio: float = 3.0, start: float | None = None) -> list[float | None]:
+    """The doses of a candidate's signatures: ``start`` (default its dose) and
+    ``off + ratio (start − off)`` (clipped to the bounds; a candidate without a
+    strength has one signature)."""
+    if c.parameter is None:
+        return [None]
+    d0 = float(c.dose if start is None else start)
+    strong = next_dose(c, d0, ratio)
+    return [d0] + ([strong] if abs(strong - d0) > 1e-12 else [])
+
+
+def signature_snr(diff: xr.DataArray) -> float:
+    """Signal-to-noise ratio of a signature from its per-seed differences ``diff``
+    ``(seed, hour, feature)`` (module docstring): ``√max(‖mean D‖² / (Σ var D / n) − 1, 0)``."""
+    n = diff.sizes["seed"]
+    v = np.asarray(diff.values, float)
+    v = v[:, np.all(np.isfinite(v), axis=0)]
+    num = float(np.sum(v.mean(axis=0) ** 2))
+    den = float(np.sum(v.var(axis=0, ddof=1))) / n
+    if den <= 0:
+        return float("inf") if num > 0 else 0.0
+    return float(np.sqrt(max(num / den - 1.0, 0.0)))
 
 
 def signature_label(c: Candidate, dose: float | None) -> str:
@@ -234,8 +328,8 @@ def signature_label(c: Candidate, dose: float | None) -> str:
 
 
 def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Candidate], *,
-                       sigma: xr.DataArray | None = None, user_modules=(), ratio: float = 3.0
-                       ) -> tuple[xr.DataArray, list[Candidate]]:
+                       sigma: xr.DataArray | None = None, user_modules=(), ratio: float = 3.0,
+                       min_snr: float = SIGNATURE_MIN_SNR) -> tuple[xr.DataArray, list[Candidate]]:
     """Signatures ``(candidate, hour, feature)`` in noise-floor units, and one
     :class:`Candidate` per signature (its ``dose`` the dose of that signature).
 
@@ -243,8 +337,12 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
     Each candidate with a strength gets two signatures, at its dose and at
     :func:`dose_ladder`'s stronger dose: friction, stiffness or damping act
     nonlinearly on log band energies (a little friction damps, a lot of it sticks), so
-    one dose's direction would not represent a stronger missing effect.  The
-    signature labels are ``name@dose``; :func:`base_name` recovers the candidate.
+    one dose's direction would not represent a stronger missing effect.  When the
+    signature at the dose has a signal-to-noise ratio (:func:`signature_snr`) below
+    ``min_snr``, the dose is stepped up by ``ratio`` (from ``off``) until it is reached
+    or the bound is; the ladder then starts there.  The signature labels are
+    ``name@dose``; :func:`base_name` recovers the candidate.  The coordinate ``snr``
+    holds each signature's SNR.
     """
     import dataclasses
 
@@ -252,19 +350,40 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
         raise SignatureError("no candidate to compute: every library effect is already in the model")
     sigma = Z.noise_scale(baseline) if sigma is None else sigma
     n = baseline.sizes["seed"]
-    sigs, used, labels = [], [], []
+    sigs, used, labels, snrs = [], [], [], []
+
+    def diff_of(cd):
+        eff, sen = cd.apply(setup.effects, setup.sensor_cfg)
+        log.info("signature of %s (%s)", cd.name, cd.effect_params() if cd.effect else cd.sensor)
+        F = simulate_features(setup, eff, sen, user_modules=user_modules)
+        return (F - baseline) / (sigma * np.sqrt(1.0 + 1.0 / n))
+
     for c in candidates:
-        for dose in dose_ladder(c, ratio):
+        done = {}
+        start = None
+        if c.parameter is not None:
+            dose = float(c.dose)
+            while True:
+                D = diff_of(dataclasses.replace(c, dose=dose))
+                done[dose] = D
+                nxt = next_dose(c, dose, ratio)
+                if signature_snr(D) >= min_snr or abs(nxt - dose) <= 1e-12:
+                    break
+                log.info("signature of %s at %s = %.4g: SNR %.2f < %.1f, dose stepped up to %.4g",
+                         c.name, c.parameter, dose, signature_snr(D), min_snr, nxt)
+                dose = nxt
+            start = dose
+        for dose in dose_ladder(c, ratio, start):
             cd = c if dose is None else dataclasses.replace(c, dose=dose)
-            eff, sen = cd.apply(setup.effects, setup.sensor_cfg)
-            log.info("signature of %s (%s)", cd.name, cd.effect_params() if cd.effect else cd.sensor)
-            F = simulate_features(setup, eff, sen, user_modules=user_modules)
-            sigs.append((F - baseline).mean("seed") / (sigma * np.sqrt(1.0 + 1.0 / n)))
+            D = done[dose] if dose in done else diff_of(cd)
+            sigs.append(D.mean("seed"))
+            snrs.append(signature_snr(D))
             used.append(cd)
             labels.append(signature_label(cd, dose))
     S = xr.concat(sigs, "candidate").assign_coords(
         candidate=labels, effect_candidate=("candidate", [c.name for c in used]),
-        dose=("candidate", [np.nan if c.dose is None else float(c.dose) for c in used]))
+        dose=("candidate", [np.nan if c.dose is None else float(c.dose) for c in used]),
+        snr=("candidate", snrs))
     S = S.transpose("candidate", "hour", "feature")
     S.attrs.update(units="1", long_name="candidate signature in noise-floor units")
     return S, used

@@ -123,9 +123,14 @@ def summary_text(rmap: xr.Dataset, ranking: Ranking, bands=None, calibration: di
             f"With {calibration['candidate']} the joint error falls from {calibration['error_before']:.2f} to "
             f"{calibration['error_after']:.2f} (noise floor ≈ {calibration.get('noise_floor', 1.0):.2f}).")
     elif calibration:
+        pb = calibration.get("parameter_bounds") or {calibration["parameter"]: calibration["bounds"]}
+        params = calibration.get("parameters") or {calibration["parameter"]: calibration["value"]}
+        what = ", ".join(f"{k} = {v:.3g} (bounds {pb[k][0]:.3g}–{pb[k][1]:.3g})" for k, v in params.items())
         lines.append(
-            f"Calibrated {calibration['candidate']}: {calibration['parameter']} = {calibration['value']:.3g} "
-            f"(bounds {calibration['bounds'][0]:.3g}–{calibration['bounds'][1]:.3g}); the joint error falls "
+            f"Calibrated {calibration['candidate']}: {what}; the joint error falls "
             f"from {calibration['error_before']:.2f} to {calibration['error_after']:.2f} "
             f"(noise floor ≈ {calibration.get('noise_floor', 1.0):.2f}).")
+        s1 = calibration.get("error_strength_only")
+        if len(params) > 1 and s1 is not None:
+            lines.append(f"With the strength alone ({calibration['parameter']}) it fell to {s1:.2f}.")
     return "\n".join(lines)
