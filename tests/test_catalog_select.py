@@ -113,3 +113,35 @@ def test_elastic_row_zeroes_pretension_and_hysteresis_only():
     e = scenarios.elastic_row(row)
     assert e == {"config_id": 7, "L1_pretension_kN": 0.0, "L1_diameter_mm": 68, "F01_hysteresis_pct": 0.0,
                  "F04_z_offset_m": 0.5}
+
+
+def test_fig8_red_filled_hours_are_those_where_the_elastic_mooring_beats_the_jonswap_in_bha_and_corr():
+    """Paper Fig. 8 caption and Section 3.1: "2 h of event B stand out (red filled
+    symbols) … better than scenario 1 in BHA and CORR (not so in nRMSE)".  Scores built so
+    that B2 and B4 qualify, B3 wins in BHA only, B1 in neither, E1 in both but is not the
+    validation event, B5 has a failed elastic run (NaN)."""
+    from matplotlib.colors import to_rgba
+
+    from mooredsim.plots.catalog import fig8_figure
+
+    hours = ["B1", "B2", "B3", "B4", "B5", "E1"]
+    events = ["B", "B", "B", "B", "B", "E"]
+    bha = [[0.7] * 6,
+           [0.5, 0.4, 0.4, 0.45, 0.5, 0.4],
+           [0.4, 0.5, 0.5, 0.50, np.nan, 0.5]]
+    corr = [[0.7] * 6,
+            [0.6, 0.5, 0.6, 0.50, 0.5, 0.5],
+            [0.5, 0.6, 0.5, 0.55, np.nan, 0.6]]
+    sc = xr.Dataset({"joint_bha": (("config", "hour"), np.asarray(bha)),
+                     "joint_corr": (("config", "hour"), np.asarray(corr)),
+                     "joint_nrmse": (("config", "hour"), np.full((3, 6), 0.3))},
+                    coords={"config": [0, 1, 2], "hour": hours, "event": ("hour", events)})
+    assert scenarios.outstanding_hours(sc, "B") == ["B2", "B4"]
+    assert scenarios.outstanding_hours(sc.sel(config=[0, 1]), "B") == []
+    fig = fig8_figure(sc, scenarios.SCENARIOS, highlight=["B2", "B4"])
+    red = [c for ax in fig.axes for c in ax.collections
+           if len(c.get_facecolors()) and np.allclose(c.get_facecolors()[0], to_rgba("red"))]
+    assert len(red) == 3 * 3 and all(len(c.get_offsets()) == 2 for c in red)  # 3 panels × 3 scenarios
+    summ = scenarios.validation_summary(pd.DataFrame(columns=["hour_id", "event", "source", *scenarios.METRICS]),
+                                        sc, sc.sel(config=[0]), 99, "B")
+    assert summ["fig8_outstanding_hours"]["hours"] == ["B2", "B4"]

@@ -182,6 +182,31 @@ def optimum_scores(skill: xr.Dataset, scenario_scores: xr.Dataset, optimum_id: i
     return pd.DataFrame(rows, columns=["hour_id", "event", "source", *METRICS])
 
 
+def outstanding_hours(scenario_scores: xr.Dataset, validation_event: str) -> list[str]:
+    """Hours of the validation event where the elastic mooring (scenario 2) beats the
+    JONSWAP forcing (scenario 1) in joint BHA **and** joint CORR.
+
+    The paper's Fig. 8 marks them with red filled symbols: "2 h of event B stand out
+    …, in which its prediction, in terms of BHA and CORR (not so in nRMSE), is better
+    than that from scenario 1" (Section 3.1).  An hour where either scenario has no
+    score (all its runs failed) is not one.
+    """
+    sc = scenario_scores
+    have = {int(c) for c in sc["config"].values}
+    if not {1, 2} <= have:
+        return []
+    out = []
+    for h, ev in zip(sc["hour"].values, sc["event"].values):
+        if str(ev) != str(validation_event):
+            continue
+        one, two = sc.sel(config=1, hour=h), sc.sel(config=2, hour=h)
+        b1, b2 = float(one["joint_bha"]), float(two["joint_bha"])
+        c1, c2 = float(one["joint_corr"]), float(two["joint_corr"])
+        if np.isfinite([b1, b2, c1, c2]).all() and b2 > b1 and c2 > c1:
+            out.append(str(h))
+    return out
+
+
 def validation_summary(table: pd.DataFrame, scenario_scores: xr.Dataset, skill: xr.Dataset,
                        optimum_id: int, validation_event: str) -> dict:
     """Headline numbers of the validate stage (``results/summary/validate.json``)."""
@@ -213,6 +238,10 @@ def validation_summary(table: pd.DataFrame, scenario_scores: xr.Dataset, skill: 
             block[name] = vals
         scen[ev] = block
     out["scenarios_mean_per_event"] = scen
+    stand_out = outstanding_hours(sc, validation_event)
+    out["fig8_outstanding_hours"] = {"hours": stand_out, "n_hours": len(stand_out), "paper_n_hours": 2,
+                                     "rule": "validation-event hours where scenario 2 (elastic) beats scenario 1 "
+                                             "(JONSWAP) in joint BHA and joint CORR (red filled in Fig. 8)"}
     # consistency: where the catalog also ran the validation event (protocol full), the
     # baseline scenario must reproduce the catalog's scores exactly (same runs)
     if int(optimum_id) in set(int(c) for c in skill["config"].values):
@@ -243,7 +272,7 @@ def write_validation(skill_nc, scenario_nc, optimum_json, validation_event: str,
     table = optimum_scores(skill, sc, opt, validation_event)
     write_csv(table, table_path, float_format="%.6g")
     save_figure(fig7_figure(table, validation_event, opt), fig7_path)
-    save_figure(fig8_figure(sc, SCENARIOS), fig8_path)
+    save_figure(fig8_figure(sc, SCENARIOS, highlight=outstanding_hours(sc, validation_event)), fig8_path)
     summ = validation_summary(table, sc, skill, opt, validation_event)
     logger.info("validation: %s", summ)
     write_json(summ, summary_path)

@@ -10,7 +10,9 @@ spectra, in 1/Hz (``docs/metrics.md``).
 - Fig. 7: the optimum on every berthing hour, one colour per event; the validation
   event is drawn with filled markers.
 - Fig. 8: the baseline optimum and the comparison scenarios (unimodal JONSWAP;
-  excessively elastic mooring with the JONSWAP) on events B and E.
+  excessively elastic mooring with the JONSWAP) on events B and E; the hours where the
+  elastic mooring beats the JONSWAP in BHA and CORR
+  (:func:`mooredsim.catalog.scenarios.outstanding_hours`) are red filled, as in the paper.
 """
 
 from __future__ import annotations
@@ -70,9 +72,12 @@ def fig7_figure(table: pd.DataFrame, validation_event: str, optimum_id: int) -> 
     return fig
 
 
-def fig8_figure(scores: xr.Dataset, scenarios: dict) -> plt.Figure:
-    """Fig. 8: scenarios (markers) on the hours of each event (colours)."""
+def fig8_figure(scores: xr.Dataset, scenarios: dict, highlight=()) -> plt.Figure:
+    """Fig. 8: scenarios (markers) on the hours of each event (colours); the scenario
+    markers of the hours in ``highlight`` are drawn red filled (the paper's "2 h of
+    event B stand out")."""
     fig, axes = _axes("Comparison scenarios: 0 optimum, 1 unimodal JONSWAP, 2 elastic mooring + JONSWAP")
+    highlight = [str(h) for h in highlight]
     markers = {0: "o", 1: "s", 2: "^"}
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     events = list(dict.fromkeys(scores["event"].values.astype(str)))
@@ -86,6 +91,12 @@ def fig8_figure(scores: xr.Dataset, scenarios: dict) -> plt.Figure:
                 ax.scatter(c[x].values, c[y].values, s=36, marker=markers.get(s, "o"),
                            facecolors="none", edgecolors=colours[k % len(colours)],
                            label=f"{ev}: {s} {name}")
+                red = [h for h in hours if str(h) in highlight]
+                if red:
+                    r = scores.sel(config=s, hour=red)
+                    ax.scatter(r[x].values, r[y].values, s=44, marker=markers.get(s, "o"), facecolors="red",
+                               edgecolors="darkred", zorder=3,
+                               label=f"{ev}: {s} {name}, hours standing out" if ax is axes[0] else None)
     axes[0].legend(loc="lower right", fontsize=8)
     return fig
 
