@@ -5,19 +5,23 @@ Prints ``name=value`` lines:
 Times are CPU times of this process (``time.process_time``; the machine is shared, so
 wall time mostly measures the other jobs), plus ``wall_ms_per_run`` for reference.
 
-``ms_per_run``            median CPU time of ``run_system`` (equilibrium + RK4 kernel +
-                          outputs) for a 3-h run, 9 lines, 5 fenders, state-space radiation,
-                          excitation = first-order waves + slow drift + wind (summed once,
-                          not timed: it is shared by every configuration of an hour);
-``ms_kernel``             the same, integrator call only;
-``ms_kernel_no_memory``   integrator without radiation memory (lines + fenders + RK4);
+``ms_per_run``            median CPU time of ``run_system`` (equilibrium + kernel +
+                          outputs) with the default integrator (``verlet``) for a 3-h run,
+                          9 lines, 5 fenders, state-space radiation, excitation =
+                          first-order waves + slow drift + wind (summed once, not timed:
+                          it is shared by every configuration of an hour);
+``ms_per_run_rk4``        the same with ``simulation.integrator: rk4`` (same run, same
+                          process), and ``speedup_vs_rk4`` their ratio;
+``ms_kernel``             the same, integrator call only (``ms_kernel_rk4`` for RK4);
+``ms_kernel_no_memory``   integrator without radiation memory (lines + fenders + scheme);
 ``ms_kernel_lines_only``  integrator without memory and fenders (the differences give the
                           cost of the memory and of the fenders; ``parts_completed=1``
-                          when both ran the whole record);
+                          when both ran the whole record); ``_rk4`` suffixes for RK4;
 ``ms_forcing``            preparing that excitation once (per hour and seed);
-``ratio_vs_convolution``  run time with direct-convolution memory / ``ms_per_run``;
-``ratio_vs_numpy``        a plain NumPy/SciPy implementation of the same equations
-                          (same RK4, same forces, written with array operations and
+``ratio_vs_convolution``  run time with direct-convolution memory (verlet) / ``ms_per_run``;
+``ratio_vs_numpy``        a plain NumPy/SciPy implementation of the same equations and the
+                          same scheme (velocity Verlet with the exact radiation-state step,
+                          same forces, written with array operations and
                           ``scipy.spatial.transform``-free NumPy) on a 60-s record, scaled
                           to 3 h, / ``ms_per_run``.
 
@@ -31,6 +35,7 @@ catalog row) when the configuration and database allow, else the test system of
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import statistics
 import sys
 import time
@@ -75,8 +80,12 @@ def _case(hydro_path, cfg_path):
     return cfg, hydro, forcing, system, t_forcing
 
 
-def _numpy_run(forcing, system, n_steps):
-    """Plain NumPy RK4 of the same equations (state-space memory), for the speed ratio."""
+def _numpy_run(forcing, system, n_steps, scheme="verlet"):
+    """Plain NumPy implementation of the same equations (state-space memory), for the
+    speed ratio: ``scheme="verlet"`` the default integrator (velocity Verlet, radiation
+    states by their exact first-order-hold step, dense block-diagonal matrices), or
+    ``"rk4"``."""
+    from mooredsim.solver.radiation import foh_discretisation
     from mooredsim.solver.run import system_arrays
 
     m, rad = forcing.model, forcing.model.radiation
@@ -132,6 +141,27 @@ def _numpy_run(forcing, system, n_steps):
     v = np.zeros(6)
     z = np.zeros(nz)
     dt = forcing.dt
+    if scheme == "verlet":
+        Phi = np.zeros((nz, nz))
+        G0 = np.zeros((nz, 6))
+        G1 = np.zeros((nz, 6))
+        for k in range(len(rad.ss_order)):
+            o, r = rad.ss_off[k], rad.ss_order[k]
+            P, g0, g1 = foh_discretisation(rad.ss_A[k, :r, :r], rad.ss_B[k, :r], dt)
+            Phi[o:o + r, o:o + r] = P
+            G0[o:o + r, rad.ss_rad[k]] = g0
+            G1[o:o + r, rad.ss_rad[k]] = g1
+        a, _ = deriv(0, x, v, z)
+        vs = v
+        for n in range(n_steps):
+            x = x + dt * v + 0.5 * dt * dt * a
+            z = Phi @ (z + G1 @ (v - vs)) + G0 @ v
+            vs = v + dt * a
+            z = z + G1 @ vs
+            a_new, _ = deriv(2 * n + 2, x, vs, z)
+            v = v + 0.5 * dt * (a + a_new)
+            a = a_new
+        return x
     for n in range(n_steps):
         a1, dz1 = deriv(2 * n, x, v, z)
         a2, dz2 = deriv(2 * n + 1, x + dt / 2 * v, v + dt / 2 * a1, z + dt / 2 * dz1)
@@ -146,28 +176,24 @@ def _numpy_run(forcing, system, n_steps):
     return x
 
 
-def _kernel_ms(mod, forcing, system, x_eq, repeat, memory=True, fenders=True):
-    """Median CPU ms of the integrator call alone; ``memory=False`` drops the radiation
-    memory (kernel mode 2), ``fenders=False`` the fenders.  Returns (ms, (status, last step))."""
-    from mooredsim.solver.run import system_arrays
+def _kernel_ms(mod, forcing, system, x_eq, repeat, memory=True, fenders=True, integrator=None):
+    """Median CPU ms of the integrator call alone (``integrator``: default the model's);
+    ``memory=False`` drops the radiation memory (kernel mode 2), ``fenders=False`` the
+    fenders.  Returns (ms, (status, last step))."""
+    from mooredsim.solver.run import integrate, system_arrays
 
     n = forcing.n_steps
-    m, rad = forcing.model, forcing.model.radiation
     F = forcing.ramped()
     jf = slice(None) if fenders else slice(0, 0)
     kt = []
     for _ in range(repeat):
         sa = system_arrays(system)
-        fa = [np.ascontiguousarray(sa[k][jf]) for k in ("f_pos", "f_defl", "f_reac", "f_h", "f_mu")]
-        outs = [np.zeros((n + 1, 6)) for _ in range(3)] + [np.zeros((n + 1, sa["n_lines"])), np.zeros((n + 1, fa[0].shape[0]))]
+        nf = sa["f_pos"][jf].shape[0]
+        outs = [np.zeros((n + 1, 6)) for _ in range(3)] + [np.zeros((n + 1, sa["n_lines"])), np.zeros((n + 1, nf))]
         t0 = time.process_time()
-        status = mod.integrate(n, forcing.dt, F, m.Minv, m.Chs, sa["x_ref"], x_eq, np.zeros(6), rad.mode if memory else 2,
-                               rad.G, rad.gs, rad.md_f, rad.md_io, rad.mr_f, rad.mr_io, rad.md_D, rad.dn_A,
-                               rad.dn_B, rad.dn_C, rad.dn_D, rad.dn_order,
-                               rad.dn_rad, rad.dn_infl, rad.dn_off, rad.nz_kernel if memory else 0, sa["fair_B"],
-                               sa["boll_E"], sa["L0"], sa["l_strain"], sa["l_tension"], sa["mbl"], sa["broken"], fa[0],
-                               sa["half_beam"], fa[1], fa[2], fa[3], fa[4], sa["v_reg"], forcing.eff_p, forcing.eff_off,
-                               50.0, 0.5, *outs, np.full(sa["n_lines"], np.nan))
+        status = integrate(mod, forcing.model, F, sa, x_eq, np.zeros(6), forcing.eff_p, forcing.eff_off, 50.0, 0.5,
+                           *outs, np.full(sa["n_lines"], np.nan), integrator=integrator,
+                           rad_mode=None if memory else 2, fenders=jf)
         kt.append(time.process_time() - t0)
     return 1e3 * statistics.median(kt), status
 
@@ -180,27 +206,38 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from mooredsim.solver import codegen
-    from mooredsim.solver.run import make_forcing, prepare_model, run_system, system_arrays
+    from mooredsim.solver.run import make_forcing, prepare_model, run_system
 
     cfg, hydro, forcing, system, t_forcing = _case(args.hydro, args.config)
+    forcing = dataclasses.replace(forcing, model=dataclasses.replace(forcing.model, integrator="verlet"))
+    forcing_rk4 = dataclasses.replace(forcing, model=dataclasses.replace(forcing.model, integrator="rk4"))
     n = forcing.n_steps
-    run_system(forcing, system)  # compile / load the cached kernel
-    times, walls = [], []
-    for _ in range(args.repeat):
-        t0, w0 = time.process_time(), time.perf_counter()
-        ds = run_system(forcing, system)
-        times.append(time.process_time() - t0)
-        walls.append(time.perf_counter() - w0)
-    ms = 1e3 * statistics.median(times)
 
-    # kernel only, and by part (radiation memory off; fenders off too)
+    def run_ms(fo):
+        run_system(fo, system)  # compile / load the cached kernel
+        times, walls = [], []
+        for _ in range(args.repeat):
+            t0, w0 = time.process_time(), time.perf_counter()
+            ds = run_system(fo, system)
+            times.append(time.process_time() - t0)
+            walls.append(time.perf_counter() - w0)
+        return 1e3 * statistics.median(times), 1e3 * statistics.median(walls), ds
+
+    ms, wall, ds = run_ms(forcing)
+    ms_rk4, _, ds_rk4 = run_ms(forcing_rk4)
+
+    # kernel only, and by part (radiation memory off; fenders off too), both integrators
     mod = codegen.integrator_module([])
     x_eq = ds.equilibrium.values.copy()
-    ms_kernel, _ = _kernel_ms(mod, forcing, system, x_eq, args.repeat)
-    ms_no_memory, st1 = _kernel_ms(mod, forcing, system, x_eq, args.repeat, memory=False)
-    ms_lines_only, st2 = _kernel_ms(mod, forcing, system, x_eq, args.repeat, memory=False, fenders=False)
+    kern = {}
+    for integ in ("verlet", "rk4"):
+        kern[integ] = (_kernel_ms(mod, forcing, system, x_eq, args.repeat, integrator=integ),
+                       _kernel_ms(mod, forcing, system, x_eq, args.repeat, memory=False, integrator=integ),
+                       _kernel_ms(mod, forcing, system, x_eq, args.repeat, memory=False, fenders=False,
+                                  integrator=integ))
 
-    conv_model = prepare_model(hydro, forcing.dt, "convolution", cfg.get("hydro", {}).get("retardation", {}).get("memory_s"))
+    conv_model = prepare_model(hydro, forcing.dt, "convolution", cfg.get("hydro", {}).get("retardation", {}).get("memory_s"),
+                               integrator="verlet")
     conv = make_forcing(conv_model, forcing.force, ramp_s=forcing.ramp_s, duration_s=forcing.duration_s)
     run_system(conv, system)
     ct = []
@@ -211,15 +248,19 @@ def main(argv=None) -> int:
 
     n_np = 300  # 60 s
     t0 = time.process_time()
-    _numpy_run(forcing, system, n_np)
+    _numpy_run(forcing, system, n_np, scheme="verlet")
     t_np = (time.process_time() - t0) * n / n_np
 
     print(f"ms_per_run={ms:.1f}")
-    print(f"wall_ms_per_run={1e3 * statistics.median(walls):.1f}")
-    print(f"ms_kernel={ms_kernel:.1f}")
-    print(f"ms_kernel_no_memory={ms_no_memory:.1f}")
-    print(f"ms_kernel_lines_only={ms_lines_only:.1f}")
-    print(f"parts_completed={int(st1[0] == 0 and st2[0] == 0)}")
+    print(f"wall_ms_per_run={wall:.1f}")
+    print(f"ms_per_run_rk4={ms_rk4:.1f}")
+    print(f"speedup_vs_rk4={ms_rk4 / ms:.2f}")
+    for integ, suffix in (("verlet", ""), ("rk4", "_rk4")):
+        (k, _), (k1, st1), (k2, st2) = kern[integ]
+        print(f"ms_kernel{suffix}={k:.1f}")
+        print(f"ms_kernel_no_memory{suffix}={k1:.1f}")
+        print(f"ms_kernel_lines_only{suffix}={k2:.1f}")
+        print(f"parts_completed{suffix}={int(st1[0] == 0 and st2[0] == 0)}")
     print(f"ms_forcing={1e3 * t_forcing:.1f}")
     print(f"ratio_vs_convolution={statistics.median(ct) * 1e3 / ms:.2f}")
     print(f"ratio_vs_numpy={t_np * 1e3 / ms:.0f}")
@@ -233,6 +274,7 @@ def main(argv=None) -> int:
     print(f"modal_reals={rad.mr_f.shape[0]}")
     print(f"conv_lags={conv_model.radiation.G.shape[1]}")
     print(f"failed={int(ds.attrs['failed'])}")
+    print(f"failed_rk4={int(ds_rk4.attrs['failed'])}")
     return 0
 
 

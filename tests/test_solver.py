@@ -490,3 +490,83 @@ def test_modal_radiation_form_equals_the_dense_realisation(db_coupled, monkeypat
     for k in range(6):
         ref = np.std(a[:, k])
         assert np.max(np.abs(a[:, k] - b[:, k])) <= 1e-9 * max(ref, 1e-12) + 1e-14, DOFS[k]
+
+
+def test_verlet_and_rk4_agree_in_irregular_sea(db_coupled):
+    """The default scheme (verlet) against RK4 at the same dt = 0.2 s, irregular sea.
+
+    * smooth regime (ship held off the berth, fenders out of contact), 600 s: sample by
+      sample, RMS of the difference < 4 % of each dof's RMS motion about its mean and
+      < 2 % of each line's tension RMS about its mean (measured ≤ 2.4 % / 0.8 %; both
+      schemes are then within ≈ 2–3 % of an RK4 run at dt = 0.05 s);
+    * study-case-like regime (toward the pier, fenders in and out of contact with
+      hysteresis 0.1 and friction μ = 0.2 at ``v_reg`` = 0.01 m/s), 1200 s: the records
+      part sample by sample after a few hundred seconds whatever the scheme (an RK4 run
+      against the same RK4 run started 1e-9 m away does too; docs/solver.md
+      "Sensitivity"), so statistics are compared, each within the spread measured
+      between those two RK4 runs (seeds 7–9) plus a margin: wave-frequency heave and
+      pitch standard deviations within 2 % (spread ≤ 0.3 %), roll within 15 % (≤ 8 %),
+      the slow horizontal surge, sway and yaw within 25 % (≤ 22 %), the fenders'
+      contact fractions within 0.05 (≤ 0.02), mean tensions of the lines that carry
+      load (mean ≥ 20 % of the largest) within 5 %.  Measured verlet vs RK4 (seed 7):
+      heave/pitch 0.2 %, roll 9 %, surge/sway/yaw 20/13/6 %, contact 0.02, mean
+      tensions ≤ 2.4 %."""
+    f = _irregular(db_coupled, seed=5)
+    out = {}
+    for integ in ("verlet", "rk4"):
+        fo, _ = _forcing(db_coupled, f, 100.0, 600.0, integrator=integ)
+        ds = run_system(fo, _off_berth_system())
+        assert not ds.attrs["failed"]
+        assert float(ds.fender_reaction.max()) == 0.0
+        out[integ] = ds
+    a, b = out["verlet"], out["rk4"]
+    for k in range(6):
+        ref = np.std(b.motion.values[:, k])
+        assert np.sqrt(np.mean((a.motion.values[:, k] - b.motion.values[:, k]) ** 2)) < 0.04 * ref, DOFS[k]
+    Ta, Tb = a.line_tension.values, b.line_tension.values
+    assert np.all(np.sqrt(np.mean((Ta - Tb) ** 2, axis=0)) < 0.02 * np.std(Tb, axis=0))
+
+    f2 = _irregular(db_coupled, seed=7, hs=0.5)
+    pier = np.array([0.0, -3.0e5, 0.0, 0.0, 0.0, 0.0])
+    out = {}
+    for integ in ("verlet", "rk4"):
+        fo, _ = _forcing(db_coupled, lambda t: f2(t) - OFF_BERTH + pier, 100.0, 1200.0, integrator=integ)
+        ds = run_system(fo, ship_system(hysteresis=0.1, mu=0.2))
+        assert not ds.attrs["failed"]
+        out[integ] = ds
+    a, b = out["verlet"], out["rk4"]
+    ca = (a.fender_reaction.values > 0).mean(axis=0)
+    cb = (b.fender_reaction.values > 0).mean(axis=0)
+    assert np.all(cb > 0.02) and np.all(cb < 0.98), cb  # intermittent contact at every fender
+    assert np.all(np.abs(ca - cb) < 0.05), (ca, cb)
+    r = a.motion.std("time").values / b.motion.std("time").values - 1
+    tol = np.array([0.25, 0.25, 0.02, 0.15, 0.02, 0.25])
+    assert np.all(np.abs(r) < tol), r
+    ma, mb = a.line_tension.mean("time").values, b.line_tension.mean("time").values
+    loaded = mb >= 0.2 * mb.max()
+    assert loaded.sum() >= 3
+    assert np.all(np.abs(ma[loaded] / mb[loaded] - 1) < 0.05), ma / mb
+
+
+@pytest.mark.parametrize("integrator,order", [("verlet", 2), ("rk4", 4)])
+def test_integrator_convergence_order_by_dt_halving(db_coupled, integrator, order):
+    """Self-convergence in a smooth regime (coupled state-space radiation memory, taut
+    geometrically nonlinear lines, fenders out of contact, constant load so the mean does
+    not depend on the grid; decay from an offset, 200 s): the largest difference between
+    the runs at dt and dt/2 (on the common 0.2-s samples) falls by 2^p when dt is halved
+    (0.2 → 0.1 → 0.05 s), p = 2 for verlet (velocity Verlet; the predicted velocity and
+    the first-order-hold radiation step keep it second order) and p = 4 for RK4:
+    ratio within ±12 % of 2^p for every dof (measured 3.89–4.00 and 16.0–16.2)."""
+    sys_ = _energy_system()
+    res = {}
+    for dt in (0.2, 0.1, 0.05):
+        fo, _ = _forcing(db_coupled, lambda t: np.tile(OFF_BERTH, (t.size, 1)), 0.0, 200.0, dt=dt,
+                         integrator=integrator)
+        ds = run_system(fo, sys_, initial_offset=[0.1, 0.05, 0.05, 0.01, 0.002, 0.002])
+        assert not ds.attrs["failed"]
+        assert float(ds.line_tension.min()) > 0.0 and float(ds.fender_reaction.max()) == 0.0
+        res[dt] = ds.motion.values[::int(round(0.2 / dt))]
+    e1 = np.max(np.abs(res[0.2] - res[0.1]), axis=0)
+    e2 = np.max(np.abs(res[0.1] - res[0.05]), axis=0)
+    ratio = e1 / e2
+    assert np.all(np.abs(ratio / 2 ** order - 1) < 0.12), ratio
