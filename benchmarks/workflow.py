@@ -3,7 +3,8 @@
 Prints ``name=value`` lines:
 
 ``dag_catalog_s``          wall time of ``snakemake catalog -n`` on the full default
-                           (648 configurations × 32 hours × 3 seeds, 162 catalog jobs);
+                           (648 configurations × 32 hours × 3 seeds: 32 ``catalog_forcing``
+                           + 162 ``catalog_job``);
 ``dag_all_stages_s``       the same for ``catalog skill select validate`` (a campaign
                            folder stands in for the measurements);
 ``fraction_runs``          runs in the measured fraction: ``--configs`` configurations
@@ -12,26 +13,45 @@ Prints ``name=value`` lines:
 ``fraction_catalog_wall_s`` / ``fraction_skill_wall_s``: wall time of ``snakemake
                            catalog`` / ``snakemake skill`` on that fraction with ``--cores 2``
                            (0 when the outputs of a kept directory were up to date);
-``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per berthing hour
-                           (3 seeds: forcing + 12 runs + analysis), from its benchmark file;
+``forcing_job_cpu_s``      CPU seconds of one ``catalog_forcing`` job (one hour, 3 seeds):
+                           start-up + synthesis, from the file's attributes;
+``job_startup_cpu_s``      CPU seconds of a ``catalog_job`` before its first line of work
+                           (interpreter, Snakemake's script preamble, imports), by
+                           ``getrusage`` at the job's entry (stored in the store's attributes);
+``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per berthing hour (12 runs,
+                           reading the excitation, analysis), from the store's attributes;
+``*_ms_per_run``           the CPU split per run: ``forcing`` (reading the stored excitation
+                           and building the Forcing, per run), ``system``, ``run``
+                           (equilibrium, integration, output Dataset), ``analysis`` (sensor
+                           chain, summaries, store arrays) and ``all_in`` (the job's whole CPU
+                           time per run: start-up, set-up, runs, store write);
+``job_setup_cpu_s``        CPU seconds once per job inside it: database, model matrices,
+                           effects, numba kernels loaded at first use;
+``job_store_write_cpu_s``  CPU seconds of writing one job's zarr store (re-written here);
 ``full_catalog_cpu_h`` / ``full_catalog_wall_min_2cores``: the full default, scaled as
-                           162 jobs × 32 hours × ``job_cpu_s_per_hour`` (+ the measured job
-                           start-up) over 2 cores;
+                           32 forcing jobs + 162 × (start-up + set-up + store write + 32 ×
+                           ``job_cpu_s_per_hour``),
+                           over 2 cores;
 ``skill_ms_per_cell``      in-process time of :func:`mooredsim.catalog.skill.score_stores`
                            per (configuration, hour) without the noise floor (stores read,
                            scores), and ``skill_noise_ms_per_cell`` the extra cost of a
                            cell's leave-one-seed-out floor;
 ``full_skill_min``         20,736 cells + 8 noise cells per hour × 32 hours (one job, one core);
+``full_catalog_skill_wall_min_2cores``: the two added (the skill job starts when the
+                           last store is written);
 ``store_bytes_per_run`` / ``full_store_gb``: measured store bytes per run, × 62,208 runs;
-``max_rss_mb``             peak RSS of the largest job (benchmark files);
-``forcing_s``, ``run_s``, ``analysis_s`` per job-hour: the split logged in the stores.
+``forcing_file_mb`` / ``full_forcing_gb``: one hour's excitation file and the 32 of the full
+                           default (kept beside the stores);
+``max_rss_mb``             peak RSS of the largest job (``getrusage`` of the catalog and
+                           forcing jobs, benchmark file of the skill job).
 
 The hydrodynamic database is built by the workflow with the quick overlay's coarse
 ``hydro`` section (its cost is the hydro stage's, not counted here); the cost of a run
 does not depend on the panel mesh (state-space radiation), only on the
-frequency/direction grid through the forcing.  The measurements are synthetic: configuration 310 with seed 5, 1-h records.
-The machine is shared: CPU times are the better measure (the scaled wall assumes two
-free cores).  Run: ``python benchmarks/workflow.py [--keep DIR]``.
+frequency/direction grid through the forcing.  The measurements are synthetic:
+configuration 310 with seed 5, 1-h records.  The machine is shared: CPU times are the
+measure (the scaled wall assumes two free cores).  Run: ``python benchmarks/workflow.py
+[--keep DIR]``.
 """
 
 from __future__ import annotations
@@ -105,21 +125,32 @@ def main(argv=None) -> int:
     print(f"fraction_skill_wall_s={t_sk:.1f}")
     res = work / "results"
     stores = sorted((res / "catalog" / "all").glob("*.zarr"))
-    benches = [read_benchmark(p) for p in sorted((res / "logs" / "catalog" / "all").glob("*.benchmark.tsv"))]
-    benches = [b for b in benches if b]
     attrs = [open_store(p).attrs for p in stores]
-    per_hour_cpu = max(b["cpu_time"] for b in benches) / len(hours)
-    split = {k: sum(a[k] for a in attrs) / len(attrs) / len(hours) for k in ("forcing_s", "run_s", "analysis_s", "wall_s")}
-    startup = max(max(b["s"] for b in benches) - max(a["wall_s"] for a in attrs), 0.0)
-    full_cpu_s = FULL_JOBS * (FULL_HOURS * per_hour_cpu + startup)
+    forcing = forcing_costs(res / "catalog" / "forcing", hours)
+    n_h = len(hours)
+    forcing_job = sum(f["cpu_startup_s"] + f["cpu_s"] for f in forcing) / len(forcing)
+    split = ("forcing_s", "system_s", "run_s", "analysis_s")
+    startup = sum(a["cpu_startup_s"] for a in attrs) / len(attrs)
+    write = store_write_seconds(stores[0], work)
+    # once per job: database, model matrices, effects, numba kernels loaded at first use
+    setup = sum(a["cpu_runs_s"] - sum(a[k] for k in split) for a in attrs) / len(attrs)
+    per_hour_cpu = max(sum(a[k] for k in split) for a in attrs) / n_h
+    runs_per_job = [a["n_runs"] for a in attrs]
+    print(f"forcing_job_cpu_s={forcing_job:.2f}")
+    print(f"job_startup_cpu_s={startup:.2f}")
+    print(f"job_setup_cpu_s={setup:.2f}")
+    print(f"job_store_write_cpu_s={write:.2f}")
     print(f"job_cpu_s_per_hour={per_hour_cpu:.2f}")
-    for k, v in split.items():
-        print(f"{k}_per_job_hour={v:.2f}")
-    print(f"job_startup_s={startup:.2f}")
+    for k in split:
+        v = sum(a[k] for a in attrs) / sum(runs_per_job)
+        print(f"{k[:-2]}_ms_per_run={1000 * v:.1f}")
+    all_in = sum(a["cpu_startup_s"] + a["cpu_runs_s"] + write for a in attrs) / sum(runs_per_job)
+    print(f"all_in_ms_per_run={1000 * all_in:.1f}")
+    full_cpu_s = FULL_HOURS * forcing_job + FULL_JOBS * (startup + setup + write + FULL_HOURS * per_hour_cpu)
     print(f"full_catalog_cpu_h={full_cpu_s / 3600:.2f}")
     print(f"full_catalog_wall_min_2cores={full_cpu_s / 2 / 60:.1f}")
     sk = read_benchmark(res / "logs" / "skill" / "skill_tables_all.benchmark.tsv")
-    cells = len(ids) * len(hours)
+    cells = len(ids) * n_h
     meas = res / "skill" / "measured_summaries.nc"
     per_cell = skill_seconds(stores, meas, cfg["analysis"], n_noise=0) / cells
     noise_cell = max(skill_seconds(stores, meas, cfg["analysis"], n_noise=len(ids)) / cells - per_cell, 0.0)
@@ -127,10 +158,14 @@ def main(argv=None) -> int:
     print(f"skill_noise_ms_per_cell={1000 * noise_cell:.1f}")
     full_skill = per_cell * FULL_CONFIGS * FULL_HOURS + noise_cell * 8 * FULL_HOURS
     print(f"full_skill_min={full_skill / 60:.1f}")
+    print(f"full_catalog_skill_wall_min_2cores={(full_cpu_s / 2 + full_skill) / 60:.1f}")
     size = sum(store_size_bytes(p) for p in stores)
     print(f"store_bytes_per_run={size / n_runs:.0f}")
     print(f"full_store_gb={size / n_runs * FULL_CONFIGS * FULL_HOURS * 3 / 1e9:.2f}")
-    rss = [b["max_rss"] for b in benches] + [sk["max_rss"]]
+    fmb = sum(f["bytes"] for f in forcing) / len(forcing) / 1e6
+    print(f"forcing_file_mb={fmb:.1f}")
+    print(f"full_forcing_gb={fmb * FULL_HOURS / 1e3:.2f}")
+    rss = [a["max_rss_mb"] for a in attrs] + [f["max_rss_mb"] for f in forcing] + [sk["max_rss"]]
     print(f"max_rss_mb={max(rss):.0f}")
     print(f"work_dir={work}")
     return 0
@@ -147,6 +182,35 @@ def skill_seconds(stores, measured_path, analysis_cfg, n_noise: int) -> float:
     t0 = time.perf_counter()
     score_stores(stores, measured, analysis_cfg, n_noise=n_noise)
     return time.perf_counter() - t0
+
+
+def store_write_seconds(store: Path, work: Path) -> float:
+    """CPU seconds of writing one job's store again (:func:`write_store`, imports excluded)."""
+    import shutil
+
+    from mooredsim.catalog.store import open_store, write_store
+
+    ds = open_store(store).load()
+    out = work / "rewrite.zarr"
+    write_store(ds, out)  # warm-up: zarr and codec imports
+    t0 = time.process_time()
+    write_store(ds, out)
+    t = time.process_time() - t0
+    shutil.rmtree(out)
+    return t
+
+
+def forcing_costs(folder: Path, hours) -> list[dict]:
+    """Cost attributes of the hours' excitation files."""
+    import xarray as xr
+
+    out = []
+    for h in hours:
+        p = folder / f"{h}.nc"
+        with xr.open_dataset(p) as ds:
+            out.append({k: float(ds.attrs[k]) for k in ("cpu_startup_s", "cpu_s", "max_rss_mb")} |
+                       {"bytes": p.stat().st_size})
+    return out
 
 
 def cfg_hours(cfg) -> list[str]:

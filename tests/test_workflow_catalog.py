@@ -5,11 +5,15 @@ partition the 648 configurations; under ``protocol: paper`` only the jobs of the
 non-primary events read the sub-catalog; the synthetic truth file is an input of the
 reporting rule ``truth_recovery`` and of no other rule (parsed from ``--filegraph``).
 
-Slow end-to-end check (``-m slow``): the quick overlay with three markedly different
+Slow end-to-end checks (``-m slow``).  (a) The quick overlay with three markedly different
 configurations (0, 310, 647) run on a synthetic campaign made from configuration 310
 (Table 4's Opt. 1) with a seed the model does not use; asserts on the stores, the skill table, the selection (the truth is
 recovered: rank 1), the validation, and the rerun plans of ``snakemake -n`` after
 (1) an analysis-only change, (2) a physics change, (3) one catalog row edited.
+(b) ``protocol: paper`` run end to end on the quick overlay with one hour of events A
+and C added: it runs only what the paper ran — every configuration on E, the
+sub-catalog only on A and C, the optimum (and its comparison scenarios) only on B —
+checked on the stores, the excitation jobs and the executed job counts.
 """
 
 from __future__ import annotations
@@ -119,16 +123,17 @@ TRUTH_ID = 310
 TRUTH_SEED = 5
 
 
-def _synthetic_campaign(folder: Path, hydro_path: Path) -> None:
+def _synthetic_campaign(folder: Path, hydro_path: Path, configfiles=(CONFIG, QUICK)) -> None:
     """Measurements made by the model itself: configuration 310 with a seed (5) the
-    catalog does not use, on the quick overlay's hours, through the same deterministic
-    sensor chain, written in the campaign format (600-s records)."""
+    catalog does not use, on the selected hours of ``configfiles`` (default: the quick
+    overlay's), through the same deterministic sensor chain, written in the campaign
+    format (600-s records)."""
     from mooredsim.campaign import write_campaign
     from mooredsim.campaign.chain import model_record
     from mooredsim.catalog.regenerate import find_hour, find_row
     from mooredsim.config.hours import selected_hours
 
-    cfg = load_config(CONFIG, QUICK, base_dir=REPO)
+    cfg = load_config(*configfiles, base_dir=REPO)
     hours = selected_hours(cfg)
     phys = jobs.physics_config(cfg)
     recs = {h: model_record(jobs.simulate_run(phys, str(hydro_path), find_row(cfg, TRUTH_ID),
@@ -227,13 +232,14 @@ def test_e2e_rerun_plans(e2e, tmp_path):
     plan = job_counts(run_snakemake(TARGETS + ["-n"], work, configfiles=cfgs + [over]).stdout)
     # the stores stay; skill and every later rule rerun (the scenario runs hang on the
     # optimum, which the new scores may move)
-    assert "catalog_job" not in plan and "hydro_database" not in plan
+    assert "catalog_job" not in plan and "hydro_database" not in plan and "catalog_forcing" not in plan
     assert plan.get("skill_tables") == 1 and plan.get("skill_measured") == 1
     assert {"select_subcatalog", "select_optimum", "validate_scores", "validate_figures"} <= set(plan)
     # (2) a physics setting reruns every solver job it affects
     over = _overlay(work, {**base, "simulation": {"ramp_s": 50.0}})
     plan = job_counts(run_snakemake(TARGETS + ["-n"], work, configfiles=cfgs + [over]).stdout)
     assert plan.get("catalog_job") == 2 and plan.get("validate_scenarios") == 1 and "hydro_database" not in plan
+    assert plan.get("catalog_forcing") == 3  # the excitation of each of the 3 hours, once
     # (3) one catalog row edited: config 647 is the only one of the subset at level
     # "lowered" of the hanging-fender factor (ids ≡ 2 mod 3), alone in chunk c001
     factors = yaml.safe_load(CONFIG.read_text())["catalog"]["factors"]
@@ -241,5 +247,47 @@ def test_e2e_rerun_plans(e2e, tmp_path):
     z["levels"]["lowered"] = {"F01": -0.4, "F04": -0.5}
     over = _overlay(work, {**base, "catalog": {**base["catalog"], "factors": factors}})
     out = run_snakemake(TARGETS + ["-n"], work, configfiles=cfgs + [over]).stdout
-    assert job_counts(out).get("catalog_job") == 1
+    assert job_counts(out).get("catalog_job") == 1 and "catalog_forcing" not in job_counts(out)
     assert "results_quick/catalog/all/c001.zarr" in out and "results_quick/catalog/all/c000.zarr" not in out
+
+
+# --- protocol: paper, end to end ------------------------------------------------------
+
+PAPER_HOURS = ["A1", "C1", "E1", "E2", "B1"]
+
+
+@pytest.mark.slow
+def test_e2e_paper_protocol_runs_only_what_the_paper_ran(tmp_path):
+    (tmp_path / "campaign").mkdir()
+    over = _overlay(tmp_path, {"campaign": {"source": str(tmp_path / "campaign"), "truth_file": None,
+                                            "min_duration_s": 500.0, "protocol": "paper"},
+                               "hours_subset": PAPER_HOURS, "catalog": {"subset": SUBSET, "chunk_size": 2}})
+    cfgs = [CONFIG, QUICK, over]
+    run_snakemake(["hydro_database", "--cores", "2"], tmp_path, configfiles=cfgs, timeout=1500)
+    res = tmp_path / "results_quick"
+    _synthetic_campaign(tmp_path / "campaign", res / "hydro" / "hydrodb.nc", cfgs)
+    proc = run_snakemake(TARGETS + ["--cores", "2"], tmp_path, configfiles=cfgs, timeout=1500)
+    counts = job_counts(proc.stdout + proc.stderr)
+    # E: 2 chunks of all configurations; AC: the same 2 chunks restricted to the members
+    assert counts["catalog_job"] == 4 and counts["catalog_forcing"] == 4, counts
+    assert counts["skill_tables"] == 2 and counts["validate_scenarios"] == 1, counts
+    members = set(pd.read_csv(res / "select" / "subcatalog.csv")["config_id"].astype(int))
+    assert members and members <= set(SUBSET)
+    e = [xr.open_zarr(res / "catalog" / "E" / f"c00{i}.zarr") for i in (0, 1)]
+    assert sorted(int(c) for st in e for c in st["config"].values) == SUBSET  # all 648 → all of the subset
+    assert all(st["hour"].values.tolist() == ["E1", "E2"] for st in e)
+    ac = [xr.open_zarr(res / "catalog" / "AC" / f"c00{i}.zarr") for i in (0, 1)]
+    assert {int(c) for st in ac for c in st["config"].values} == members  # only the sub-catalog on A, C
+    assert all(st["hour"].values.tolist() == ["A1", "C1"] for st in ac if st.sizes["config"])
+    assert not (res / "catalog" / "all").exists()
+    # B only in the validation runs, for the optimum
+    opt = _json(res / "select" / "optimum.json")["optimum_config_id"]
+    assert opt in members
+    val = xr.open_zarr(res / "validate" / "scenarios.zarr")
+    assert "B1" in val["hour"].values.tolist() and val.attrs.get("optimum_config_id", opt) == opt
+    # one excitation per hour the catalog runs, none for the validation event
+    logs = sorted(p.stem for p in (res / "logs" / "catalog" / "forcing").glob("*.log"))
+    assert logs == ["A1", "C1", "E1", "E2"]
+    assert sorted(p.stem for p in (res / "catalog" / "forcing").glob("*.nc")) == logs
+    sel = _json(res / "summary" / "select.json")
+    assert sel["subcatalog_size"] == len(members)

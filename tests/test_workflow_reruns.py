@@ -32,3 +32,39 @@ def test_adding_an_effect_changes_the_params_of_the_solver_rules_only(tmp_path):
     changed = {r for r in base if base[r] != new.get(r)}
     assert {"catalog_job", "diagnose_run", "operability_type", "validate_scenarios"} <= changed, changed
     assert not changed & {"hydro_sweep", "hydro_database", "campaign_synthesize", "skill_measured"}, changed
+
+
+def test_the_shared_excitation_reruns_on_forcing_physics_only(tmp_path):
+    """The per-hour excitation (rule catalog_forcing) is the solver's input shared by
+    every catalog job: a simulation setting changes its params (and the jobs'); an
+    analysis setting, a mooring setting or a catalog row does not (reference: the
+    effects contract — excitation does not depend on the mooring)."""
+    import yaml
+
+    quick = (REPO / "config" / "quick.yaml").read_text()
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+
+    def overlay(name, extra):
+        data = yaml.safe_load(quick)
+        for k, v in extra.items():
+            data[k] = {**data.get(k, {}), **v} if isinstance(v, dict) else v
+        p = tmp_path / f"{name}.yaml"
+        p.write_text(yaml.safe_dump(data, sort_keys=False))
+        return p
+
+    factors = cfg["catalog"]["factors"]
+    z = next(f for f in factors if f["name"] == "z_hanging")
+    z["levels"][next(iter(z["levels"]))] = {"F01": -0.4, "F04": -0.5}
+    base = _static_params([REPO / "config" / "config.yaml", REPO / "config" / "quick.yaml"])
+    cases = {
+        "analysis": ({"analysis": {"segment_s": 100.0, "f_max_hz": 0.3}}, False),
+        "row": ({"catalog": {"factors": factors}}, False),
+        "mooring": ({"mooring": {"plans": {**cfg["mooring"]["plans"], "a": ["L1", "L2", "L3", "L4", "L5", "L6"]}}},
+                    False),
+        "simulation": ({"simulation": {"ramp_s": 50.0}}, True),
+    }
+    for name, (extra, reruns) in cases.items():
+        new = _static_params([REPO / "config" / "config.yaml", overlay(name, extra)])
+        assert (new["catalog_forcing"] != base["catalog_forcing"]) == reruns, name
+        if name in ("mooring", "simulation"):  # the catalog jobs do rerun (not vacuous)
+            assert new["catalog_job"] != base["catalog_job"], name

@@ -25,7 +25,9 @@ rule catalog_forcing:
         hydro=res("hydro", "hydrodb.nc"),
         tables=CATALOG_JOBS.table_files(CATALOG_FORCING_CFG),
     output:
-        excitation=temp(res("catalog", "forcing", "{hour}.nc")),
+        # kept, not temp(): a temp file regenerated for one rerun job (one catalog row
+        # edited) would rerun every job that reads it (measured on Snakemake 9.27)
+        excitation=res("catalog", "forcing", "{hour}.nc"),
     log:
         log_path("catalog", "forcing", "{hour}.log"),
     benchmark:

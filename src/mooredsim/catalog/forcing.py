@@ -27,8 +27,11 @@ The excitation is computed with the configuration sections :data:`FORCING_KEYS` 
 that read the mooring would fail with a KeyError instead of silently coupling the
 forcing to a catalog row.
 
-File (one per hour, ``results/catalog/forcing/<hour_id>.nc``, a Snakemake ``temp()``
-output: 5.2 MB per seed of a 3-h record at dt 0.2 s, cheap to regenerate):
+File (one per hour, ``results/catalog/forcing/<hour_id>.nc``, 5.2 MB per seed of a
+3-h record at dt 0.2 s: 0.5 GB for the 32 hours × 3 seeds of the full default).  It is
+kept, not a Snakemake ``temp()`` output: a temporary file regenerated for the one job
+that reruns after a catalog row is edited would make every other job that reads it
+rerun too ("input files updated by another job"), breaking the issue's rerun rule.
 variable ``excitation`` (seed, time, dof), N for Surge/Sway/Heave and N m for
 Roll/Pitch/Yaw about the CoG in the earth frame E (``docs/conventions.md``); ``time``
 on t = k dt/2 from the start of the ramp (s); attributes ``hour_id``, ``hour_index``,
