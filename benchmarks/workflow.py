@@ -18,25 +18,30 @@ Prints ``name=value`` lines:
 ``job_startup_cpu_s``      CPU seconds of a ``catalog_job`` before its first line of work
                            (interpreter, Snakemake's script preamble, imports), by
                            ``getrusage`` at the job's entry (stored in the store's attributes);
-``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per berthing hour (12 runs,
-                           reading the excitation, analysis), from the store's attributes;
-``*_ms_per_run``           the CPU split per run: ``forcing`` (reading the stored excitation
-                           and building the Forcing, per run), ``system``, ``run``
-                           (equilibrium, integration, output Dataset), ``analysis`` (sensor
-                           chain, summaries, store arrays) and ``all_in`` (the job's whole CPU
-                           time per run: start-up, set-up, runs, store write);
-``job_setup_cpu_s``        CPU seconds once per job inside it: database, model matrices,
-                           effects, numba kernels loaded at first use;
+``job_setup_cpu_s``        CPU seconds once per job inside it: database, model matrices, effects;
+``job_first_hour_extra_cpu_s``: the first hour's excess over a later hour (numba kernels
+                           loaded from their cache, lazy imports);
 ``job_store_write_cpu_s``  CPU seconds of writing one job's zarr store (re-written here);
+``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per later berthing hour
+                           (12 runs, reading the excitation, analysis), from the store's
+                           per-hour attributes;
+``*_ms_per_run``           the CPU split per run in those hours: ``forcing`` (reading the
+                           stored excitation and building the Forcing), ``system``, ``run``
+                           (equilibrium, integration, output Dataset), ``analysis`` (sensor
+                           chain, summaries, store arrays); ``all_in``: the full default's
+                           scaled CPU time (below) per run;
 ``full_catalog_cpu_h`` / ``full_catalog_wall_min_2cores``: the full default, scaled as
-                           32 forcing jobs + 162 × (start-up + set-up + store write + 32 ×
-                           ``job_cpu_s_per_hour``),
-                           over 2 cores;
-``skill_ms_per_cell``      in-process time of :func:`mooredsim.catalog.skill.score_stores`
-                           per (configuration, hour) without the noise floor (stores read,
-                           scores), and ``skill_noise_ms_per_cell`` the extra cost of a
-                           cell's leave-one-seed-out floor;
-``full_skill_min``         20,736 cells + 8 noise cells per hour × 32 hours (one job, one core);
+                           32 forcing jobs + 162 × (start-up + set-up + first-hour extra +
+                           store write + 32 × ``job_cpu_s_per_hour``), over 2 cores;
+``skill_ms_per_store`` / ``skill_ms_per_cell``: in-process CPU time of
+                           :func:`mooredsim.catalog.skill.score_stores` without the noise
+                           floor, split into a cost per store (open, load, the reference
+                           check of its first cell) and one per (configuration, hour) (the
+                           score from the loaded arrays, timed alone); and
+                           ``skill_noise_ms_per_cell`` the extra cost of a cell's
+                           leave-one-seed-out floor;
+``full_skill_min``         162 stores + 20,736 cells + 8 noise cells per hour × 32 hours
+                           (one job, one core);
 ``full_catalog_skill_wall_min_2cores``: the two added (the skill job starts when the
                            last store is written);
 ``store_bytes_per_run`` / ``full_store_gb``: measured store bytes per run, × 62,208 runs;
@@ -129,34 +134,43 @@ def main(argv=None) -> int:
     forcing = forcing_costs(res / "catalog" / "forcing", hours)
     n_h = len(hours)
     forcing_job = sum(f["cpu_startup_s"] + f["cpu_s"] for f in forcing) / len(forcing)
-    split = ("forcing_s", "system_s", "run_s", "analysis_s")
+    split = list(attrs[0]["split"])
     startup = sum(a["cpu_startup_s"] for a in attrs) / len(attrs)
     write = store_write_seconds(stores[0], work)
-    # once per job: database, model matrices, effects, numba kernels loaded at first use
-    setup = sum(a["cpu_runs_s"] - sum(a[k] for k in split) for a in attrs) / len(attrs)
-    per_hour_cpu = max(sum(a[k] for k in split) for a in attrs) / n_h
-    runs_per_job = [a["n_runs"] for a in attrs]
+    # once per job inside it: database, model matrices, effects
+    setup = sum(a["cpu_runs_s"] - sum(a["hour_cpu_s"]) for a in attrs) / len(attrs)
+    # steady state: the hours after the first (which loads the numba kernels and lazy imports)
+    later = [(h, sp) for a in attrs for h, sp in zip(a["hour_cpu_s"][1:], a["hour_split_s"][1:])] or \
+        [(a["hour_cpu_s"][0], a["hour_split_s"][0]) for a in attrs]
+    per_hour_cpu = sum(h for h, _ in later) / len(later)
+    first_extra = sum(a["hour_cpu_s"][0] for a in attrs) / len(attrs) - per_hour_cpu
+    runs_per_hour = attrs[0]["n_runs"] / n_h
     print(f"forcing_job_cpu_s={forcing_job:.2f}")
     print(f"job_startup_cpu_s={startup:.2f}")
     print(f"job_setup_cpu_s={setup:.2f}")
+    print(f"job_first_hour_extra_cpu_s={first_extra:.2f}")
     print(f"job_store_write_cpu_s={write:.2f}")
     print(f"job_cpu_s_per_hour={per_hour_cpu:.2f}")
-    for k in split:
-        v = sum(a[k] for a in attrs) / sum(runs_per_job)
+    for i, k in enumerate(split):
+        v = sum(sp[i] for _, sp in later) / len(later) / runs_per_hour
         print(f"{k[:-2]}_ms_per_run={1000 * v:.1f}")
-    all_in = sum(a["cpu_startup_s"] + a["cpu_runs_s"] + write for a in attrs) / sum(runs_per_job)
+    job_full = startup + setup + max(first_extra, 0.0) + write + FULL_HOURS * per_hour_cpu
+    all_in = (FULL_HOURS * forcing_job + FULL_JOBS * job_full) / (FULL_CONFIGS * FULL_HOURS * 3)
     print(f"all_in_ms_per_run={1000 * all_in:.1f}")
-    full_cpu_s = FULL_HOURS * forcing_job + FULL_JOBS * (startup + setup + write + FULL_HOURS * per_hour_cpu)
+    full_cpu_s = FULL_HOURS * forcing_job + FULL_JOBS * job_full
     print(f"full_catalog_cpu_h={full_cpu_s / 3600:.2f}")
     print(f"full_catalog_wall_min_2cores={full_cpu_s / 2 / 60:.1f}")
     sk = read_benchmark(res / "logs" / "skill" / "skill_tables_all.benchmark.tsv")
     cells = len(ids) * n_h
     meas = res / "skill" / "measured_summaries.nc"
-    per_cell = skill_seconds(stores, meas, cfg["analysis"], n_noise=0) / cells
-    noise_cell = max(skill_seconds(stores, meas, cfg["analysis"], n_noise=len(ids)) / cells - per_cell, 0.0)
-    print(f"skill_ms_per_cell={1000 * per_cell:.1f}")
+    total = skill_seconds(stores, meas, cfg["analysis"], n_noise=0)
+    per_cell = cell_seconds(stores, meas, cfg["analysis"])
+    per_store = max(total - per_cell * cells, 0.0) / len(stores)
+    noise_cell = max(skill_seconds(stores, meas, cfg["analysis"], n_noise=len(ids)) - total, 0.0) / cells
+    print(f"skill_ms_per_store={1000 * per_store:.1f}")
+    print(f"skill_ms_per_cell={1000 * per_cell:.2f}")
     print(f"skill_noise_ms_per_cell={1000 * noise_cell:.1f}")
-    full_skill = per_cell * FULL_CONFIGS * FULL_HOURS + noise_cell * 8 * FULL_HOURS
+    full_skill = per_store * FULL_JOBS + per_cell * FULL_CONFIGS * FULL_HOURS + noise_cell * 8 * FULL_HOURS
     print(f"full_skill_min={full_skill / 60:.1f}")
     print(f"full_catalog_skill_wall_min_2cores={(full_cpu_s / 2 + full_skill) / 60:.1f}")
     size = sum(store_size_bytes(p) for p in stores)
@@ -172,16 +186,43 @@ def main(argv=None) -> int:
 
 
 def skill_seconds(stores, measured_path, analysis_cfg, n_noise: int) -> float:
-    """Wall time of scoring the stores in this process (imports excluded)."""
+    """CPU time of scoring the stores in this process (imports excluded)."""
     import xarray as xr
 
     from mooredsim.catalog.skill import score_stores
 
     measured = xr.load_dataset(measured_path)
     score_stores(stores[:1], measured, analysis_cfg, n_noise=n_noise)  # warm-up (lazy imports)
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     score_stores(stores, measured, analysis_cfg, n_noise=n_noise)
-    return time.perf_counter() - t0
+    return time.process_time() - t0
+
+
+def cell_seconds(stores, measured_path, analysis_cfg) -> float:
+    """CPU time of the score of one (configuration, hour) from loaded arrays
+    (:func:`mooredsim.catalog.skill.score_arrays`, the inner loop of ``score_stores``)."""
+    import numpy as np
+    import xarray as xr
+
+    from mooredsim.catalog.skill import SUMMARY_VARS, cut_band, score_arrays
+    from mooredsim.catalog.store import open_store
+
+    fmax = float(analysis_cfg["f_max_hz"])
+    meas = cut_band(xr.load_dataset(measured_path), fmax)
+    n, t = 0, 0.0
+    for p in stores:
+        st = cut_band(open_store(p)[list(SUMMARY_VARS)].load(), fmax)
+        pdf, nv, spec = (st[v].values.astype(np.float64) for v in SUMMARY_VARS)
+        for jh, h in enumerate(st["hour"].values):
+            m = meas.sel(hour=h)
+            q, qn, y = m["pdf"].values, m["n_values"].values, m["spectrum"].values
+            df = float(m["f"].values[1] - m["f"].values[0])
+            t0 = time.process_time()
+            for ic in range(st.sizes["config"]):
+                score_arrays(pdf[ic, jh], nv[ic, jh], spec[ic, jh], q, qn, y, df)
+            t += time.process_time() - t0
+            n += st.sizes["config"]
+    return t / n
 
 
 def store_write_seconds(store: Path, work: Path) -> float:
@@ -190,7 +231,7 @@ def store_write_seconds(store: Path, work: Path) -> float:
 
     from mooredsim.catalog.store import open_store, write_store
 
-    ds = open_store(store).load()
+    ds = open_store(store).load().drop_encoding()
     out = work / "rewrite.zarr"
     write_store(ds, out)  # warm-up: zarr and codec imports
     t0 = time.process_time()

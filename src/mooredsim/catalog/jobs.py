@@ -44,6 +44,10 @@ from mooredsim.io.logs import Progress, setup_logging
 log = logging.getLogger("mooredsim.catalog")
 
 
+#: the CPU split of a job's work, per hour and in total (store attributes)
+SPLIT = ("forcing_s", "system_s", "run_s", "analysis_s")
+
+
 class CatalogJobError(ValueError):
     """Bad input to a catalog job (names the configuration, hour or key)."""
 
@@ -223,7 +227,10 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     and its CPU split ``forcing_s`` (synthesis or reading of the excitation),
     ``system_s`` (mooring systems), ``run_s`` (equilibrium, integration, output
     Dataset) and ``analysis_s`` (sensor chain, summaries, store arrays), in CPU seconds
-    (``time.process_time``: the machine's other load does not count).
+    (``time.process_time``: the machine's other load does not count); ``hour_cpu_s``
+    lists the CPU seconds of each hour and ``hour_split_s`` its split in the order of
+    ``split`` (the first hour carries the one-off costs: numba kernels loaded from their
+    cache, lazy imports).
     """
     from mooredsim.catalog.forcing import ForcingBuilder, read_excitation
     from mooredsim.solver.run import prepare_forcing
@@ -257,12 +264,14 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     acc = None
     n_runs = len(rows) * len(hours) * len(seeds)
     progress = Progress(n_runs, f"catalog job ({len(rows)} configurations)", log)
-    timings = {"forcing_s": 0.0, "run_s": 0.0, "analysis_s": 0.0, "system_s": 0.0}
+    timings = {k: 0.0 for k in SPLIT}
     n_failed = 0
+    hour_cpu, hour_split = [], []
     for hour in hours:
         if not rows:
             break
         ts = time.process_time()
+        th, before = ts, dict(timings)
         systems = build_systems(cfg, rows, hour, cog)
         timings["system_s"] += time.process_time() - ts
         if acc is None:
@@ -301,12 +310,15 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
                 acc.add(cid, hour["hour_id"], seed, run, summary)
                 timings["analysis_s"] += time.process_time() - ta
                 progress.step()
+        hour_cpu.append(round(time.process_time() - th, 3))
+        hour_split.append([round(timings[k] - before[k], 4) for k in SPLIT])
     if acc is None:  # no configuration to run (e.g. a chunk outside the sub-catalog)
         acc = ChunkAccumulator([], hours, seeds, line_names, [])
     wall = time.perf_counter() - t0
     meta = {"n_runs": n_runs, "n_failed": n_failed, "wall_s": round(wall, 3),
             "cpu_s": round(time.process_time() - c0, 3),
-            **{k: round(v, 3) for k, v in timings.items()}}
+            **{k: round(v, 3) for k, v in timings.items()}, "hour_cpu_s": hour_cpu,
+            "hour_split_s": hour_split, "split": list(SPLIT)}
     meta.update(attrs or {})
     log.info("catalog job done: %s", meta)
     return acc.to_dataset(meta)
