@@ -6,8 +6,10 @@ gusts, gravity leakage + sensor noise, or nothing) and **B**, the study default
 Ikeda roll damping, soft lines, gravity leakage + noise, or nothing).  Hours E3–E5
 (the most energetic of the campaign), 20-min records, 6 seeds, every candidate of the
 library.  Strength scales 0.5 and 1 of :func:`mooredsim.diagnosis.synthetic.scenarios`;
-two truth seeds each.  For every hit the named effect is calibrated (5 evaluations,
-3 seeds).  Writes ``results/summary/diagnose_sweep.json`` and merges the headline
+two truth seeds each.  For every hit the named effect is calibrated (3 seeds; 5 Brent
+evaluations of the strength, then 8 of the joint Nelder–Mead over the strength and the
+candidate's shape parameters); the stick–slip cases are calibrated with the
+fender-friction candidate (μ and v_reg) even when it is not named.  Writes ``results/summary/diagnose_sweep.json`` and merges the headline
 numbers into ``results/summary/diagnose.json`` (key ``hidden_effect_sweep``).
 
 Asserted: hit rate ≥ 80 % among the cases where an effect is named, no case names the
@@ -36,6 +38,13 @@ REPO = Path(__file__).resolve().parents[1]
 HOURS = ("E3", "E4", "E5")
 SCALES = (0.5, 1.0)
 TRUTH_SEEDS = (7001, 7002)
+#: calibration budget: Brent on the strength, then the joint Nelder–Mead over strength +
+#: shape parameters (3 seeds)
+MAX_EVALS, MAX_EVALS_SHAPE = 5, 8
+#: scenarios calibrated with their expected candidate even when it is not named, to
+#: measure what the candidate's functional form can reproduce (stick–slip vs a smoothed
+#: Coulomb law with calibrated μ and v_reg)
+FORCED_CALIBRATION = ("stick_slip",)
 MODELS = {
     "A": ({"first_order_waves": {}},
           ("none", "slow_drift_strong", "free_long_waves", "wind_npd_gusts", "gravity_leakage_noisy")),
@@ -81,17 +90,27 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
                                "joint_error": d.history[0]["joint_error"],
                                "joint_error_dosed": d.dosed_error,
                                "top": d.ranking.table.iloc[0][["candidate", "explained", "z"]].to_dict()}
-                        if sc.expected is not None and d.ranking.verdict == sc.expected and k == 0:
+                        hit = sc.expected is not None and d.ranking.verdict == sc.expected
+                        if k == 0 and (hit or sc.name in FORCED_CALIBRATION):
+                            # the expected candidate, at the signature the verdict named (a hit) or
+                            # at its first signature (a forced calibration of a missed case)
+                            label = d.ranking.verdict_signature if hit else None
                             top = next(c for c in prep.candidates if c.name == sc.expected
-                                       and str(SG.signature_label(c, c.dose)) == d.ranking.verdict_signature)
+                                       and (label is None or str(SG.signature_label(c, c.dose)) == label))
+                            tb = d.ranking.table
+                            amp = float(tb[tb["candidate"] == SG.signature_label(top, top.dose)].iloc[0]["amplitude"])
                             # the error of the calibration is against the 3-seed model mean
                             from mooredsim.diagnosis.calibrate import calibrate
 
-                            amp = float(d.ranking.table.iloc[0]["amplitude"])
-                            c = calibrate(cal_setup, m, prep.sigma, top, amplitude=amp, max_evals=5)
-                            row.update(calibrated_value=c["value"], error_before=c["error_before"],
-                                       error_after=c["error_after"],
-                                       error_reduction=1.0 - c["error_after"] / c["error_before"])
+                            c = calibrate(cal_setup, m, prep.sigma, top, amplitude=amp, max_evals=MAX_EVALS,
+                                          max_evals_shape=MAX_EVALS_SHAPE)
+                            row.update(calibrated_value=c["value"], calibrated_parameters=c["parameters"],
+                                       error_before=c["error_before"], error_after=c["error_after"],
+                                       error_strength_only=c["error_strength_only"],
+                                       n_evaluations=len(c["evaluations"]),
+                                       error_reduction=1.0 - c["error_after"] / c["error_before"],
+                                       error_reduction_strength_only=1.0 - c["error_strength_only"] / c["error_before"],
+                                       calibration_forced=not hit)
                     cases.append(row)
                     print(json.dumps(row, default=str), flush=True)
     summary = summarise(cases, wall_time_s=time.time() - t0)
@@ -121,6 +140,10 @@ def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
     none_cases = [c for c in cases if c["expected"] is None]
     false_alarms = [c for c in none_cases if c["verdict"] != R.NOTHING]
     reductions = [c["error_reduction"] for c in hits if "error_reduction" in c]
+    forced = [{k: c.get(k) for k in ("model", "scenario", "scale", "seed", "verdict", "calibrated_parameters",
+                                     "error_before", "error_after", "error_reduction",
+                                     "error_reduction_strength_only")}
+              for c in cases if c.get("calibration_forced")]
     by_scenario = {}
     for c in cases:
         s = by_scenario.setdefault(f"{c['model']}:{c['scenario']}", {"cases": 0, "hits": 0, "named_wrong": 0,
@@ -145,6 +168,9 @@ def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
         "error_reduction_median": float(np.median(reductions)) if reductions else None,
         "error_reduction_min": float(np.min(reductions)) if reductions else None,
         "error_reduction_max": float(np.max(reductions)) if reductions else None,
+        "error_reductions_strength_only": [c["error_reduction_strength_only"] for c in hits
+                                           if "error_reduction_strength_only" in c],
+        "forced_calibrations": forced,
         "by_scenario": by_scenario, "hours": list(HOURS), "record_s": 1200.0, "seeds": 6,
         "scales": list(SCALES), "truth_seeds": list(TRUTH_SEEDS), "wall_time_s": wall_time_s,
         "cases": cases,

@@ -11,7 +11,7 @@ FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
 SOLVER = "3"  # Cummins integrator (verlet default since 3), lines, fenders, effects
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics
 CAMPAIGN = "1"  # measurement format, sensor model, synthetic campaign
-DIAGNOSIS = "1"  # residual maps, candidate signatures, ranking
+DIAGNOSIS = "2"  # residual maps, candidate signatures (SNR-stepped doses), ranking, multi-parameter calibration
 OPERABILITY = "1"  # spectral types, limits, statistics
 
 

@@ -18,8 +18,8 @@ Each record (DataArray ``(channel, time)``, SI, channels
   long waves, whose forces are the square of the wave envelope; near zero for free long
   waves and gusts, Pinkster 1980); ``sway_yaw|coherence`` — low-frequency sway–yaw
   coherence (wind acts on the lateral windage with a lever arm); ``surge|stick`` — the
-  log ratio of the time surge spends near zero velocity to the Gaussian value (stick–slip
-  friction holds the ship still, van der Molen et al. 2016).  Coherences enter as
+  log ratio of the time the (full-band) surge velocity spends near zero to the Gaussian
+  value (stick–slip friction holds the ship still, van der Molen et al. 2016).  Coherences enter as
   ``atanh(√γ²)`` (Fisher's transform, variance ≈ 1/(2 n_seg)).
 
 Noise floor and residual
@@ -146,9 +146,13 @@ def targeted_features(record: xr.DataArray, bands: list[Band], *, coherence_segm
 
     env_coh = max(mean_coh(env, lf["surge"]), mean_coh(env, lf["sway"]))
     sy_coh = mean_coh(lf["sway"], lf["yaw"])
-    # stick: time fraction with |v| < 0.1 σ_v of the low-frequency surge velocity;
-    # for a Gaussian velocity that fraction is erf(0.1/√2) = 0.0797
-    v = np.gradient(lf["surge"], dt)
+    # stick: time fraction with |v| < 0.1 σ_v of the full-band surge velocity; for a
+    # Gaussian velocity that fraction is erf(0.1/√2) = 0.0797.  Stiction holds the hull
+    # when the *total* tangential velocity at the fender vanishes, which the
+    # wave-frequency motion dominates, so the velocity is not low-passed (measured on
+    # the study's model: a low-passed velocity carried half the stick-slip signal in
+    # noise-floor units, docs/diagnosis.md)
+    v = np.gradient(chan["surge"], dt)
     sv = np.std(v)
     frac = np.mean(np.abs(v) < 0.1 * sv) if sv > 0 else 1.0
     gauss = 0.07965567455405798

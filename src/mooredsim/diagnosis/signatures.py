@@ -107,11 +107,9 @@ class Candidate:
 
     def effect_params(self, value: float | None = None, shape: Mapping | None = None) -> dict:
         """The effect's parameters at strength ``value`` (None: the dose) and shape
-        parameters ``shape`` (name → value; absent names take their ``default``)."""
+        parameters ``shape`` (name → value; absent names are left to the effect's own
+        default, which each :class:`Parameter`'s ``default`` restates)."""
         p = dict(self.params)
-        for par in self.shape:
-            if par.default is not None:
-                p[par.name] = float(par.default)
         unknown = set(shape or {}) - {par.name for par in self.shape}
         if unknown:
             raise SignatureError(f"candidate {self.name!r}: unknown shape parameter(s) {sorted(unknown)}; "
