@@ -3,6 +3,8 @@ friction, pretension and the conservative generalised forces."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -191,3 +193,33 @@ def test_bad_curves_are_rejected_with_the_element_named():
     s = ship_system(pretension=7.0e5, mbl=6.0e5)
     with pytest.raises(ValueError, match="line 'L1'.*MBL"):
         unstretched_lengths(s)
+
+
+def test_curve_tables_are_checked_at_once_and_the_bad_row_is_named():
+    """``check_curves`` (the one-pass check of a run's 14 curves) accepts what
+    ``check_curve`` accepts and, when one row is bad (non-monotone, NaN, not from the
+    origin), raises the same error naming that row's element; a line system with one
+    softening curve is refused by ``unstretched_lengths`` naming it."""
+    from mooredsim.mooring.lines import check_curves
+
+    xs = np.array([[0.0, 0.1, 0.2]] * 3)
+    ys = np.array([[0.0, 1.0, 2.0]] * 3)
+    check_curves(["A", "B", "C"], xs, ys, "line")
+    bad = ys.copy()
+    bad[1] = [0.0, 2.0, 1.0]
+    with pytest.raises(ValueError, match="line 'B'.*non-decreasing"):
+        check_curves(["A", "B", "C"], xs, bad, "line")
+    check_curves(["A", "B", "C"], xs, bad, "fender", monotone=False)
+    nan = xs.copy()
+    nan[2, 1] = np.nan
+    with pytest.raises(ValueError, match="fender 'C'.*NaN"):
+        check_curves(["A", "B", "C"], nan, ys, "fender", monotone=False)
+    off = xs.copy()
+    off[0, 0] = 0.01
+    with pytest.raises(ValueError, match="line 'A'.*start at"):
+        check_curves(["A", "B", "C"], off, ys, "line")
+    s = ship_system()
+    t = s.line_tension.copy()
+    t[3, 1:] = t[3, 1:][::-1]
+    with pytest.raises(ValueError, match=f"line '{s.line_names[3]}'.*non-decreasing"):
+        unstretched_lengths(dataclasses.replace(s, line_tension=t))

@@ -149,10 +149,10 @@ def fenders_force(pos, vel, R, Tm, fpos_E, half_beam, defl, reac, hyst, mu, v_re
 
 def check_fenders(system) -> None:
     """Raise ``ValueError`` naming the fender when its data are unusable."""
-    from .lines import check_curve
+    from .lines import check_curves
 
+    check_curves(system.fender_names, system.fender_deflection, system.fender_reaction, "fender", monotone=False)
     for j, name in enumerate(system.fender_names):
-        check_curve(name, system.fender_deflection[j], system.fender_reaction[j], "fender", monotone=False)
         h = float(system.fender_hysteresis[j])
         if not 0.0 <= h < 1.0:
             raise ValueError(f"fender {name!r}: hysteresis must be in [0, 1), got {h}")

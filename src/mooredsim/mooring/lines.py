@@ -80,6 +80,26 @@ def check_curve(name: str, xs: np.ndarray, ys: np.ndarray, what: str, monotone: 
         raise ValueError(f"{what} {name!r}: curve must be non-decreasing (its inverse sets the unstretched length)")
 
 
+def check_curves(names, xs, ys, what: str, monotone: bool = True) -> None:
+    """:func:`check_curve` for every row of the tables ``xs``, ``ys`` (n, k) at once (a
+    run validates 14 curves; one array pass instead of 14 calls); on any failure the rows
+    are checked one by one so that the error names the element."""
+    xs = np.asarray(xs, float)
+    ys = np.asarray(ys, float)
+    names = list(names)
+    if xs.ndim == 2 and xs.shape == ys.shape and xs.shape[1] >= 2 and xs.shape[0] == len(names):
+        with np.errstate(invalid="ignore"):
+            ok = (np.isfinite(xs).all(axis=1) & np.isfinite(ys).all(axis=1) & (np.abs(xs[:, 0]) <= 1e-12)
+                  & (np.abs(ys[:, 0]) <= 1e-9 * np.maximum(1.0, np.abs(ys).max(axis=1)))
+                  & (np.diff(xs, axis=1) > 0).all(axis=1) & (ys >= 0).all(axis=1))
+            if monotone:
+                ok &= (np.diff(ys, axis=1) >= 0).all(axis=1)
+        if ok.all():
+            return
+    for i, name in enumerate(names):
+        check_curve(name, xs[i], ys[i], what, monotone)
+
+
 def strain_at_tension(tension: float, strain: np.ndarray, tens: np.ndarray) -> float:
     """Inverse of the strain→tension table (monotone), linear beyond the last point."""
     strain = np.asarray(strain, float)
@@ -101,8 +121,8 @@ def unstretched_lengths(system) -> np.ndarray:
     rest = np.asarray(system.cog_rest_E, float)
     L_rest = np.linalg.norm(system.line_bollard_E - (rest + system.line_fairlead_B), axis=1)
     L0 = np.empty(system.n_lines)
+    check_curves(system.line_names, system.line_strain, system.line_tension, "line")
     for i, name in enumerate(system.line_names):
-        check_curve(name, system.line_strain[i], system.line_tension[i], "line")
         if not system.line_pretension[i] >= 0:
             raise ValueError(f"line {name!r}: pretension must be ≥ 0 N, got {system.line_pretension[i]}")
         if system.line_pretension[i] >= system.line_mbl[i]:

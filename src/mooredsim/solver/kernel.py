@@ -15,7 +15,7 @@ Equation of motion (Cummins 1962; the paper's Eq. 1), generalised coordinates
   state-space realisation of each coupling, in real modal form
   (:func:`memory_modal`; dense ones, if any, :func:`memory_state_space`), or, with
   the verlet integrator, by the exact one-step map of those realisations
-  (:func:`memory_modal_step`, :func:`memory_dense_step`).
+  (:func:`memory_modes_step`, :func:`memory_dense_step`).
 * The angular equations use the Euler angles as generalised coordinates with the linear
   inertia: moments of lines and fenders (earth axes) are projected on them with
   ``Tᵀ`` where ``ω = T(η) η̇`` (virtual work), see :func:`rotation_matrices`.  For small
@@ -262,7 +262,7 @@ def memory_state_space(z, v, A, B, C, D, order, rad, infl, off, mu, dz):
 
 
 @numba.njit(cache=True, inline="always")
-def memory_modal_step(z, u0, du0, u1, md_e, md_f, md_io, mr_e, mr_f, mr_io, muz):
+def memory_modes_step(z, u0, du0, u1, cf, seg, muz):
     """Advance the modal radiation states over one step, exactly for a velocity linear
     from ``u0`` (q̇ at t_n) to ``u1`` (q̇ at t_{n+1}) (verlet integrator), and set
     ``muz`` (6,) to their memory force ``C z_{n+1}`` (N, N·m), without feed-through.
@@ -272,61 +272,38 @@ def memory_modal_step(z, u0, du0, u1, md_e, md_f, md_io, mr_e, mr_f, mr_io, muz)
     stored states are always those of the piecewise-linear history of the accepted
     velocities and the predictor's error does not accumulate in the memory (without it
     the pitch free-decay period of the golden test came out 1 % short at dt = 0.2 s).
-    Pair ``b`` (``md_e[b] = p q g0₁ g0₂ g1₁ g1₂``, :func:`mooredsim.solver.radiation.
-    step_discretisation`): ``z ← [[p, q], [−q, p]] (z + g1 du0) + g0 u0 + g1 u1``; real
-    mode ``r`` (``mr_e[r] = φ γ0 γ1``): ``z ← φ (z + γ1 du0) + γ0 u0 + γ1 u1``.  Forces
-    as in :func:`memory_modal`.
-    """
+
+    Packed form of :func:`mooredsim.solver.radiation.verlet_modes`: row ``b`` of ``cf`` =
+    ``p q g0₁ g0₂ g1₁ g1₂ c1 c2`` (:func:`mooredsim.solver.radiation.step_discretisation`),
+    states ``z[2b]``, ``z[2b+1]``; segment ``k`` of ``seg`` = ``lo hi rad infl``.  Per
+    mode ``z ← [[p, q], [−q, p]] (z + g1 du0) + g0 u0 + g1 u1`` and
+    ``muz[infl] += c1 z₁ + c2 z₂``."""
     for i in range(6):
         muz[i] = 0.0
-    nb = md_e.shape[0]
-    if nb > 0:
-        cur = md_io[0, 1]
+    for k in range(seg.shape[0]):
+        ia = seg[k, 2]
+        ua = u0[ia]
+        ub = u1[ia]
+        dc = du0[ia]
         acc = 0.0
-        for b in range(nb):
-            o = md_io[b, 1]
-            if o != cur:
-                muz[cur] += acc
-                cur = o
-                acc = 0.0
-            ia = md_io[b, 0]
-            ua = u0[ia]
-            ub = u1[ia]
-            dc = du0[ia]
-            g11 = md_e[b, 4]
-            g12 = md_e[b, 5]
+        for b in range(seg[k, 0], seg[k, 1]):
+            p = cf[b, 0]
+            q = cf[b, 1]
+            g11 = cf[b, 4]
+            g12 = cf[b, 5]
             w1 = z[2 * b] + g11 * dc
             w2 = z[2 * b + 1] + g12 * dc
-            p = md_e[b, 0]
-            q = md_e[b, 1]
-            n1 = p * w1 + q * w2 + md_e[b, 2] * ua + g11 * ub
-            n2 = p * w2 - q * w1 + md_e[b, 3] * ua + g12 * ub
+            n1 = p * w1 + q * w2 + cf[b, 2] * ua + g11 * ub
+            n2 = p * w2 - q * w1 + cf[b, 3] * ua + g12 * ub
             z[2 * b] = n1
             z[2 * b + 1] = n2
-            acc += md_f[b, 2] * n1 + md_f[b, 3] * n2
-        muz[cur] += acc
-    nr = mr_e.shape[0]
-    o2 = 2 * nb
-    if nr > 0:
-        cur = mr_io[0, 1]
-        acc = 0.0
-        for r in range(nr):
-            o = mr_io[r, 1]
-            if o != cur:
-                muz[cur] += acc
-                cur = o
-                acc = 0.0
-            ia = mr_io[r, 0]
-            g1 = mr_e[r, 2]
-            w = mr_e[r, 0] * (z[o2 + r] + g1 * du0[ia]) + mr_e[r, 1] * u0[ia] + g1 * u1[ia]
-            z[o2 + r] = w
-            acc += mr_f[r, 1] * w
-        muz[cur] += acc
+            acc += cf[b, 6] * n1 + cf[b, 7] * n2
+        muz[seg[k, 3]] += acc
 
 
 @numba.njit(cache=True, inline="always")
 def memory_dense_step(z, u0, du0, u1, Phi, G0, G1, C, order, rad, infl, off, zt, muz):
-    """:func:`memory_modal_step` for the couplings left dense: ``z_k ← Φ_k (z_k + Γ1_k du0)
+    """:func:`memory_modes_step` for the couplings left dense: ``z_k ← Φ_k (z_k + Γ1_k du0)
     + Γ0_k u0 + Γ1_k u1`` (``zt`` scratch of at least the largest order); **adds**
     ``C_k z_k`` to ``muz``."""
     for k in range(order.shape[0]):
@@ -352,7 +329,7 @@ def memory_dense_step(z, u0, du0, u1, Phi, G0, G1, C, order, rad, infl, off, zt,
 @numba.njit(cache=True, inline="always")
 def memory_feedthrough(v, md_D, D, rad, infl, muz, mu):
     """``mu = muz + D q̇`` (6,): the memory force of the state-space realisations from their
-    stored output ``muz`` (:func:`memory_modal_step`) plus the feed-through of the modal
+    stored output ``muz`` (:func:`memory_modes_step`) plus the feed-through of the modal
     form (``md_D``, rows absent when zero) and of the dense couplings (``D[k]``)."""
     for i in range(6):
         mu[i] = muz[i]

@@ -105,6 +105,10 @@ class Forcing:
     ctx: EffectContext | None = None
     eff_p: np.ndarray = field(default_factory=lambda: np.zeros(0))
     eff_off: np.ndarray = field(default_factory=lambda: np.zeros(1, np.int64))
+    # mean and ramped excitation, computed once per forcing and shared by every system
+    # run with it (run_system); keyed on the identity of ``force`` (not copied by
+    # dataclasses.replace)
+    _cache: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def n_steps(self) -> int:
@@ -115,6 +119,18 @@ class Forcing:
         """Mean excitation over the output record (after the ramp), N / N·m."""
         k0 = int(round(2 * self.ramp_s / self.dt))
         return self.force[k0:].mean(axis=0)
+
+    def _shared(self):
+        """``(mean, ramped)`` of the unmodified ``force`` array, computed once (the
+        arrays are shared between runs: read, never written)."""
+        key = (self.ramp_s, self.dt)
+        hit = self._cache.get(key)
+        if hit is None or hit[0] is not self.force:
+            m = self.mean
+            hit = (self.force, m, self.ramped(m))
+            self._cache.clear()
+            self._cache[key] = hit
+        return hit[1], hit[2]
 
     def ramped(self, mean: np.ndarray | None = None) -> np.ndarray:
         """Excitation with its fluctuating part ramped in (``mean`` defaults to :attr:`mean`)."""
@@ -238,18 +254,18 @@ def integrate(mod, model: Model, F_exc, sa, x0, v0, eff_p, eff_off, max_trans, m
     Returns ``(status, last recorded step)``."""
     rad = model.radiation
     mode = rad.mode if rad_mode is None else int(rad_mode)
-    nz = rad.nz_kernel if mode == 0 else 0
     fa = [np.ascontiguousarray(sa[k][fenders]) for k in ("f_pos", "f_defl", "f_reac", "f_h", "f_mu")]
     common_sys = (sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"], sa["l_tension"], sa["mbl"], sa["broken"],
                   fa[0], sa["half_beam"], fa[1], fa[2], fa[3], fa[4], sa["v_reg"], eff_p, eff_off,
                   float(max_trans), float(max_rot), out_x, out_v, out_a, out_T, out_R, broken_time)
     n = out_x.shape[0] - 1
     which = model.integrator if integrator is None else integrator
+    nz = (rad.nz_verlet if which == "verlet" else rad.nz_kernel) if mode == 0 else 0
     if which == "verlet":
         return mod.integrate_verlet(
             n, model.dt, F_exc, model.Minv, model.Chs, sa["x_ref"], x0, v0, mode, rad.G, rad.gs,
-            rad.md_f, rad.md_io, rad.mr_f, rad.mr_io, rad.md_D, rad.md_e, rad.mr_e, rad.dn_Phi, rad.dn_G0,
-            rad.dn_G1, rad.dn_C, rad.dn_D, rad.dn_order, rad.dn_rad, rad.dn_infl, rad.dn_off, nz, *common_sys)
+            rad.vm_cf, rad.vm_seg, rad.md_D, rad.dn_Phi, rad.dn_G0, rad.dn_G1, rad.dn_C, rad.dn_D,
+            rad.dn_order, rad.dn_rad, rad.dn_infl, rad.vm_dn_off, nz, *common_sys)
     if which == "rk4":
         return mod.integrate(
             n, model.dt, F_exc, model.Minv, model.Chs, sa["x_ref"], x0, v0, mode, rad.G, rad.gs,
@@ -279,23 +295,28 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
     n = forcing.n_steps
     dt = forcing.dt
     failed, reason = False, ""
-    f_mean = forcing.mean
+    f_mean, F_ramped = forcing._shared()
     try:
         x_eq, _, _ = solve_equilibrium(mod, sa, m.Chs, sa["x_ref"], f_mean, forcing.eff_p, forcing.eff_off)
     except EquilibriumError as err:
         failed, reason = True, str(err)
         x_eq = np.full(6, np.nan)
-    out_x = np.full((n + 1, 6), np.nan)
-    out_v = np.full((n + 1, 6), np.nan)
-    out_a = np.full((n + 1, 6), np.nan)
-    out_T = np.full((n + 1, nl), np.nan)
-    out_R = np.full((n + 1, nf), np.nan)
+    # the integrator writes every row up to the last recorded step; rows after a
+    # failure are set to NaN below
+    def alloc(shape):
+        return np.full(shape, np.nan) if failed else np.empty(shape)
+
+    out_x = alloc((n + 1, 6))
+    out_v = alloc((n + 1, 6))
+    out_a = alloc((n + 1, 6))
+    out_T = alloc((n + 1, nl))
+    out_R = alloc((n + 1, nf))
     broken_time = np.full(nl, np.nan)
     if not failed:
         x0 = x_eq.copy()
         if initial_offset is not None:
             x0 = x0 + np.asarray(initial_offset, float)
-        status, last = integrate(mod, m, forcing.ramped(f_mean), sa, x0, np.zeros(6), forcing.eff_p, forcing.eff_off,
+        status, last = integrate(mod, m, F_ramped, sa, x0, np.zeros(6), forcing.eff_p, forcing.eff_off,
                                  float(max_offset_m), float(max_angle_rad), out_x, out_v, out_a, out_T, out_R,
                                  broken_time)
         if status != 0:
