@@ -129,3 +129,35 @@ def test_the_excitation_reads_only_the_forcing_sections(setup):
     assert set(fcfg) == {"constants", "ship", "berth", "hydro", "simulation"}
     with pytest.raises(cforcing.ForcingFileError, match="simulation"):
         cforcing.forcing_config({k: v for k, v in fcfg.items() if k != "simulation"})
+
+
+@pytest.mark.parametrize("sensor", [
+    "config",  # the study's chain: no gravity leak, heave high-pass, displacements demeaned
+    None,  # the sensor model's defaults: gravity leak on
+    {"gravity_leakage": True, "highpass": {"channels": ["heave", "roll"], "order": 1, "corner_period_s": 40.0},
+     "demean": ["surge", "yaw", "acc_z"], "noise_density": {"heave": 0.01}},  # noise: never applied to models
+    {"gravity_leakage": False, "highpass": None, "demean": []},
+])
+def test_the_job_sensor_chain_is_model_record_bit_for_bit(setup, coarse_db, sensor):
+    """Reference: mooredsim.campaign.chain.model_record (the chain the measurements went
+    through); tolerance: exact, every channel and sample; and the array summaries of a
+    run equal summarise(model_record(run)) exactly."""
+    from mooredsim.analysis.skill import summarise
+    from mooredsim.campaign.chain import model_record
+
+    cfg, plan = setup["cfg"], setup["plan"]
+    sensor_cfg = jobs.sensor_config(load_config(REPO / "config" / "config.yaml", base_dir=REPO)) \
+        if sensor == "config" else sensor
+    hour = setup["hours"][0]
+    run = jobs.simulate_run(cfg, coarse_db, plan.rows[310], hour, 11)
+    ref = model_record(run, sensor_cfg).values
+    got = jobs.SensorChain(sensor_cfg).values(run)
+    assert np.array_equal(got, ref)
+    acfg = jobs.store_analysis_cfg(cfg["analysis"])
+    arr = jobs.summarise_run_arrays(run, acfg, sensor_cfg)
+    summ = summarise(model_record(run, sensor_cfg), acfg)
+    for var in ("pdf", "n_values", "spectrum", "A_s", "T_s", "A_max", "T_max", "mean", "std", "n_waves"):
+        assert np.array_equal(arr[var], summ[var].values), var
+    # the chain changes the heave record where it filters it (the comparison is not vacuous)
+    filtered = sensor_cfg is None or "heave" in ((sensor_cfg.get("highpass") or {}).get("channels") or [])
+    assert np.array_equal(got[2], run["motion"].values[:, 2]) != filtered

@@ -52,6 +52,9 @@ set-resources:
   campaign_synthesize:          # the synthetic campaign: one truth run per hour and seed,
     runtime: 30                 # ~2 s per 3-h run measured; peak RSS ~0.4 GB
     mem_mb: 2000
+  catalog_forcing:              # one berthing hour's excitation, 3 seeds (3-h records): ~3 s CPU
+    runtime: 10                 # with start-up (measured); one 17 MB netCDF file read by every
+    mem_mb: 800                 # catalog_job; peak RSS ~0.3 GB measured
   catalog_job:                  # one chunk: 4 configurations x 32 hours x 3 seeds = 384 3-h runs,
     runtime: 60                 # ~1.5 s each + ~0.4 s forcing per (hour, seed) measured: ~10-12 min
     mem_mb: 2000                # on one core (extrapolated); peak RSS 0.38-0.39 GB measured

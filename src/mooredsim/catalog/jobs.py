@@ -146,22 +146,94 @@ def summarise_run(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None =
     return summarise(model_record(run, sensor_cfg), analysis_cfg)
 
 
-def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None = None) -> dict | None:
+class SensorChain:
+    """The deterministic sensor chain of :func:`mooredsim.campaign.chain.model_record`,
+    on the arrays of solver runs, set up once per job.
+
+    ``model_record(run, sensor_cfg)`` is ``imu_measure`` of the run's motions and
+    sensor acceleration with the deterministic part of ``campaign.sensor``
+    (:func:`mooredsim.campaign.chain.deterministic_sensor`: no noise, drift,
+    quantisation or resampling), i.e. (:mod:`mooredsim.campaign.sensor`): the 6 motions
+    and 3 accelerations stacked in :data:`mooredsim.conventions.CHANNEL_NAMES` order,
+    the gravity leak ``g (Rᵀ e_z − e_z)`` added to the accelerations when
+    ``gravity_leakage``, the Butterworth high-pass (second-order sections, initial
+    state scaled by the first sample) on the ``highpass`` channels, the record mean
+    removed from the ``demean`` channels.  This class performs exactly those operations,
+    with the campaign package's own functions (``_resolve``, ``gravity_in_body``,
+    ``highpass_sos``, ``scipy.signal.sosfilt``) and in the same order, but resolves the
+    configuration and designs the filter once per job instead of once per run and
+    skips the per-run xarray selections and checks of a solver output whose layout is
+    fixed (about 11 ms per 3-h run).  Tested bit-identical to ``model_record``
+    (``tests/test_catalog_forcing.py``).
+    """
+
+    def __init__(self, sensor_cfg: dict | None):
+        from mooredsim.campaign.chain import deterministic_sensor
+        from mooredsim.campaign.sensor import _resolve
+
+        self.cfg = _resolve(deterministic_sensor(sensor_cfg))
+        if self.cfg["sample_rate_hz"] is not None:  # deterministic_sensor drops it; guard the premise
+            raise CatalogJobError("campaign.sensor: the model chain must not resample (sample_rate_hz)")
+        self._sos: dict[float, tuple] = {}
+
+    def _filter(self, fs: float):
+        if fs not in self._sos:
+            from scipy import signal
+
+            from mooredsim.campaign.sensor import highpass_sos
+
+            hp = self.cfg["highpass"]
+            sos = highpass_sos(int(hp.get("order", 2)), float(hp.get("corner_period_s", 25.0)), fs)
+            self._sos[fs] = (sos, signal.sosfilt_zi(sos))
+        return self._sos[fs]
+
+    def values(self, run: xr.Dataset) -> np.ndarray:
+        """The record (channel, time) of ``run`` in SI, as ``model_record(run).values``."""
+        from scipy import signal
+
+        from mooredsim.campaign.sensor import gravity_in_body
+        from mooredsim.conventions import CHANNEL_NAMES, DOFS
+
+        var = run.variables
+        if tuple(str(d) for d in var["dof"].values) != DOFS or \
+                tuple(str(a) for a in var["axis"].values) != ("x", "y", "z"):
+            raise CatalogJobError("solver run: dof / axis labels are not in the conventions' order")
+        q = np.asarray(var["motion"].values, dtype=float)
+        acc = np.asarray(var["acceleration_sensor"].values, dtype=float)
+        if self.cfg["gravity_leakage"]:
+            acc = acc + gravity_in_body(q[:, 3], q[:, 4], float(self.cfg["g_m_s2"]))
+        hi = np.vstack([q.T, acc.T])
+        hp = self.cfg["highpass"]
+        if hp and hp.get("channels"):
+            t = np.asarray(var["time"].values, dtype=float)
+            sos, zi0 = self._filter(float(1.0 / float(t[1] - t[0])))
+            for ch in hp["channels"]:
+                i = CHANNEL_NAMES.index(ch)
+                hi[i], _ = signal.sosfilt(sos, hi[i], zi=zi0 * hi[i, 0])
+        for ch in self.cfg["demean"]:
+            i = CHANNEL_NAMES.index(ch)
+            hi[i] -= hi[i].mean()
+        return hi
+
+
+def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None = None, *,
+                         chain: SensorChain | None = None) -> dict | None:
     """:func:`summarise_run` as plain arrays (:func:`mooredsim.analysis.skill.summary_arrays`).
 
-    The same record and numbers without building the summary Dataset; the store's
-    layout comes from one :func:`summarise_run` Dataset per job.
+    The same record (through ``chain``, default ``SensorChain(sensor_cfg)``) and the
+    same numbers without building the summary Dataset; the store's layout comes from
+    one :func:`summarise_run` Dataset per job.
     """
-    from mooredsim.analysis.crossings import check_record, record_dt
+    from mooredsim.analysis.crossings import record_dt
     from mooredsim.analysis.skill import check_analysis_cfg, summary_arrays
-    from mooredsim.campaign.chain import model_record
 
     if bool(run.attrs.get("failed", False)):
         return None
     check_analysis_cfg(analysis_cfg)
-    record = model_record(run, sensor_cfg)
-    check_record(record)
-    return summary_arrays(np.ascontiguousarray(record.values, dtype=np.float64), record_dt(record), analysis_cfg)
+    x = (chain or SensorChain(sensor_cfg)).values(run)
+    if not np.isfinite(x.sum()) and not np.all(np.isfinite(x)):
+        raise CatalogJobError("solver run not flagged failed has non-finite motions")
+    return summary_arrays(np.ascontiguousarray(x, dtype=np.float64), record_dt(run), analysis_cfg)
 
 
 def simulate_run(cfg: dict, hydro, catalog_row, hour: dict, seed: int) -> xr.Dataset:
@@ -260,6 +332,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
         if lacking:
             raise CatalogJobError(f"no stored excitation for hours {lacking}")
     builder = None
+    chain = SensorChain(sensor)
 
     acc = None
     n_runs = len(rows) * len(hours) * len(seeds)
@@ -300,7 +373,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
                 if on_run is not None:
                     on_run(cid, str(hour["hour_id"]), seed, run)
                 if acc.has_layout:
-                    summary = summarise_run_arrays(run, acfg, sensor)
+                    summary = summarise_run_arrays(run, acfg, chain=chain)
                 else:
                     summary = summarise_run(run, acfg, sensor)
                 if summary is None:
