@@ -502,15 +502,15 @@ def test_verlet_and_rk4_agree_in_irregular_sea(db_coupled):
     * study-case-like regime (toward the pier, fenders in and out of contact with
       hysteresis 0.1 and friction μ = 0.2 at ``v_reg`` = 0.01 m/s), 1200 s: the records
       part sample by sample after a few hundred seconds whatever the scheme (an RK4 run
-      against the same RK4 run started 1e-9 m away does too; docs/solver.md
-      "Sensitivity"), so statistics are compared, each within the spread measured
-      between those two RK4 runs (seeds 7–9) plus a margin: wave-frequency heave and
-      pitch standard deviations within 2 % (spread ≤ 0.3 %), roll within 15 % (≤ 8 %),
-      the slow horizontal surge, sway and yaw within 25 % (≤ 22 %), the fenders'
-      contact fractions within 0.05 (≤ 0.02), mean tensions of the lines that carry
-      load (mean ≥ 20 % of the largest) within 5 %.  Measured verlet vs RK4 (seed 7):
-      heave/pitch 0.2 %, roll 9 %, surge/sway/yaw 20/13/6 %, contact 0.02, mean
-      tensions ≤ 2.4 %."""
+      against the same RK4 run started 1e-9 m away does too, and a single record's
+      horizontal standard deviations then move by up to ≈ 25 %; docs/solver.md
+      "Sensitivity"), so statistics pooled over four seeds (7–10) are compared, each
+      against the spread measured between those two RK4 runs plus a margin: pooled
+      heave and pitch standard deviations within 1 % (spread 0.1 %; verlet 0.2 %), roll
+      within 10 % (2.5 %; verlet 5.6 %), surge, sway and yaw within 20 % (8 %; verlet
+      ≤ 11 %, sway lower), the fenders' contact fractions within 0.03 (0.008; verlet
+      0.015), mean tensions of the lines that carry load (mean ≥ 20 % of the largest)
+      within 5 % (3 %; verlet 3 %)."""
     f = _irregular(db_coupled, seed=5)
     out = {}
     for integ in ("verlet", "rk4"):
@@ -526,23 +526,26 @@ def test_verlet_and_rk4_agree_in_irregular_sea(db_coupled):
     Ta, Tb = a.line_tension.values, b.line_tension.values
     assert np.all(np.sqrt(np.mean((Ta - Tb) ** 2, axis=0)) < 0.02 * np.std(Tb, axis=0))
 
-    f2 = _irregular(db_coupled, seed=7, hs=0.5)
     pier = np.array([0.0, -3.0e5, 0.0, 0.0, 0.0, 0.0])
-    out = {}
-    for integ in ("verlet", "rk4"):
-        fo, _ = _forcing(db_coupled, lambda t: f2(t) - OFF_BERTH + pier, 100.0, 1200.0, integrator=integ)
-        ds = run_system(fo, ship_system(hysteresis=0.1, mu=0.2))
-        assert not ds.attrs["failed"]
-        out[integ] = ds
-    a, b = out["verlet"], out["rk4"]
-    ca = (a.fender_reaction.values > 0).mean(axis=0)
-    cb = (b.fender_reaction.values > 0).mean(axis=0)
+    var = {i: np.zeros(6) for i in ("verlet", "rk4")}
+    contact = {i: np.zeros(5) for i in var}
+    tension = {i: np.zeros(9) for i in var}
+    for seed in (7, 8, 9, 10):
+        f2 = _irregular(db_coupled, seed=seed, hs=0.5)
+        for integ in var:
+            fo, _ = _forcing(db_coupled, lambda t: f2(t) - OFF_BERTH + pier, 100.0, 1200.0, integrator=integ)
+            ds = run_system(fo, ship_system(hysteresis=0.1, mu=0.2))
+            assert not ds.attrs["failed"]
+            var[integ] += ds.motion.var("time").values
+            contact[integ] += (ds.fender_reaction.values > 0).mean(axis=0) / 4
+            tension[integ] += ds.line_tension.mean("time").values / 4
+    cb = contact["rk4"]
     assert np.all(cb > 0.02) and np.all(cb < 0.98), cb  # intermittent contact at every fender
-    assert np.all(np.abs(ca - cb) < 0.05), (ca, cb)
-    r = a.motion.std("time").values / b.motion.std("time").values - 1
-    tol = np.array([0.25, 0.25, 0.02, 0.15, 0.02, 0.25])
+    assert np.all(np.abs(contact["verlet"] - cb) < 0.03), (contact["verlet"], cb)
+    r = np.sqrt(var["verlet"] / var["rk4"]) - 1
+    tol = np.array([0.20, 0.20, 0.01, 0.10, 0.01, 0.20])
     assert np.all(np.abs(r) < tol), r
-    ma, mb = a.line_tension.mean("time").values, b.line_tension.mean("time").values
+    ma, mb = tension["verlet"], tension["rk4"]
     loaded = mb >= 0.2 * mb.max()
     assert loaded.sum() >= 3
     assert np.all(np.abs(ma[loaded] / mb[loaded] - 1) < 0.05), ma / mb
@@ -570,3 +573,49 @@ def test_integrator_convergence_order_by_dt_halving(db_coupled, integrator, orde
     e2 = np.max(np.abs(res[0.1] - res[0.05]), axis=0)
     ratio = e1 / e2
     assert np.all(np.abs(ratio / 2 ** order - 1) < 0.12), ratio
+
+
+def test_verlet_radiation_step_is_the_exact_first_order_hold_of_each_realisation(db_coupled):
+    """The verlet kernel's radiation step (shifted, normalised modes of
+    ``radiation.verlet_modes`` advanced by ``kernel.memory_modes_step``, predicted
+    velocity through ``vm_H``) equals, to rounding (1e-9 of the force scale), the direct
+    recursion on each stored realisation ``z_{n+1} = Φ (z_n + Γ1 (v_n − v*_n)) + Γ0 v_n
+    + Γ1 v*_{n+1}``, ``μ = C z + D v*`` with ``Φ, Γ0, Γ1`` integrated independently by
+    ``scipy.integrate.solve_ivp`` for an input linear over the step (rtol 1e-12), over
+    40 steps of random accepted and predicted velocities."""
+    from scipy.integrate import solve_ivp
+
+    from mooredsim.solver.kernel import memory_feedthrough, memory_modes_step
+    from mooredsim.solver.radiation import build_radiation
+
+    rad = build_radiation(db_coupled, DT, "state_space")
+    assert rad.vm_cf.shape[0] > 0 and rad.dn_order.size == 0
+    rng = np.random.default_rng(3)
+    n = 40
+    v = rng.normal(size=(n + 1, 6)) * 0.1
+    vs = v + rng.normal(size=(n + 1, 6)) * 0.01  # predicted velocities
+    # direct recursion, coupling by coupling
+    mats = []
+    for k in range(len(rad.ss_order)):
+        r = int(rad.ss_order[k])
+        A, B = rad.ss_A[k, :r, :r], rad.ss_B[k, :r]
+
+        def resp(z0, u0, u1):
+            return solve_ivp(lambda t, z: A @ z + B * (u0 + (u1 - u0) * t / DT), (0.0, DT), z0, rtol=1e-12,
+                             atol=1e-14).y[:, -1]
+        Phi = np.stack([resp(np.eye(r)[j], 0.0, 0.0) for j in range(r)], axis=1)
+        G0 = resp(np.zeros(r), 1.0, 0.0)
+        G1 = resp(np.zeros(r), 0.0, 1.0)
+        # the kernel's shifted states start at s = z − Γ1 v* = 0: z_0 = Γ1 v*_0
+        mats.append((Phi, G0, G1, G1 * vs[0, int(rad.ss_rad[k])]))
+    s = np.zeros(rad.nz_verlet)
+    muz, mu = np.zeros(6), np.zeros(6)
+    for m in range(n):
+        ref = np.zeros(6)
+        for k, (Phi, G0, G1, z) in enumerate(mats):
+            i, j = int(rad.ss_rad[k]), int(rad.ss_infl[k])
+            z[:] = Phi @ (z + G1 * (v[m, i] - vs[m, i])) + G0 * v[m, i] + G1 * vs[m + 1, i]
+            ref[j] += rad.ss_C[k, :len(z)] @ z + rad.ss_D[k] * vs[m + 1, i]
+        memory_modes_step(s, v[m], rad.vm_cf, rad.vm_rad, rad.vm_seg, muz)
+        memory_feedthrough(vs[m + 1], rad.vm_H, muz, mu)
+        assert np.allclose(mu, ref, rtol=0.0, atol=1e-9 * np.abs(ref).max()), (m, mu, ref)

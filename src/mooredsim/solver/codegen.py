@@ -190,7 +190,7 @@ def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
 _VERLET = '''
 
 def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
-                     vm_cf, vm_seg, md_D, dn_Phi, dn_G0, dn_G1, dn_C, dn_D, dn_order,
+                     vm_cf, vm_rad, vm_seg, vm_H, dn_Phi, dn_Gp, dn_C, dn_order,
                      dn_rad, dn_infl, dn_off, n_z,
                      fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                      f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
@@ -199,11 +199,11 @@ def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, 
     nl = fair_B.shape[0]
     work = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(nl), np.zeros(f_pos.shape[0]), np.zeros(6), np.zeros(6),
             np.array(x0, dtype=np.float64), np.array(v0, dtype=np.float64), np.zeros(n_z), np.zeros(6),
-            np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(max(1, dn_Phi.shape[1])), np.zeros(6), np.zeros(6))
+            np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(max(1, dn_Phi.shape[1])), np.zeros(6))
     l_inv, l_sq, l_slope = line_tables(L0, l_strain, l_tension)
     f_slope = curve_slopes(f_defl, f_reac)
     return _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
-                        vm_cf, vm_seg, md_D, dn_Phi, dn_G0, dn_G1, dn_C, dn_D, dn_order,
+                        vm_cf, vm_rad, vm_seg, vm_H, dn_Phi, dn_Gp, dn_C, dn_order,
                         dn_rad, dn_infl, dn_off,
                         fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                         f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
@@ -213,12 +213,12 @@ def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, 
 
 @numba.njit(cache=True, _nrt=False)
 def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
-                 vm_cf, vm_seg, md_D, dn_Phi, dn_G0, dn_G1, dn_C, dn_D, dn_order,
+                 vm_cf, vm_rad, vm_seg, vm_H, dn_Phi, dn_Gp, dn_C, dn_order,
                  dn_rad, dn_infl, dn_off,
                  fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                  f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
                  max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, l_inv, l_sq, l_slope,
-                 f_slope, R, Tm, tens, reac, f, mu, x, v, z, vs, a_s, a_prev, muz, zt, hist, dv):
+                 f_slope, R, Tm, tens, reac, f, mu, x, v, z, vs, a_s, a_prev, muz, zt, hist):
     """Velocity Verlet at fixed step dt with a predicted velocity for the
     velocity-dependent forces; one force evaluation per step; returns (status, last
     recorded step).
@@ -227,15 +227,18 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
     a_{n+1} = M⁻¹ F(t_{n+1}, x_{n+1}, v*_{n+1}, z_{n+1}),
     v_{n+1} = v_n + dt/2 (a_n + a_{n+1});
     the radiation states by the exact first-order-hold map between v_n and v*_{n+1},
-    after correcting them from v*_n to v_n (memory_modes_step / memory_dense_step), the excitation at t_n (row 2n of the dt/2
-    grid).  At each accepted step the force is evaluated, the outputs recorded and lines
+    after correcting them from v*_n to v_n, in the shifted form of
+    mooredsim.solver.radiation.verlet_modes (memory_modes_step / memory_dense_step,
+    the predicted velocity through the feed-through vm_H); the excitation at t_n (row
+    2n of the dt/2 grid).  At each accepted step the force is evaluated, the outputs recorded and lines
     whose tension reached their MBL removed (the force is then re-evaluated without
     them).  status 0 ok, 1 diverged, 2 non-finite state, 3 all lines broken.
     """
     nl = fair_B.shape[0]
     hdt = 0.5 * dt
     hh = 0.5 * dt * dt
-    # the run starts from rest in equilibrium: radiation states z = 0, memory force 0
+    # the run starts from rest in equilibrium: radiation states 0 (shifted states
+    # s = z − Γ1 v* = 0 for v0 = 0), memory force 0
     for i in range(6):
         vs[i] = v[i]
         muz[i] = 0.0
@@ -276,7 +279,6 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
             return 0, n_steps
         ok = True
         for i in range(6):
-            dv[i] = v[i] - vs[i]
             x[i] = x[i] + dt * v[i] + hh * a_s[i]
             vs[i] = v[i] + dt * a_s[i]
             a_prev[i] = a_s[i]
@@ -285,8 +287,8 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
         if not ok:
             return 2, n
         if rad_mode == 0:
-            memory_modes_step(z, v, dv, vs, vm_cf, vm_seg, muz)
-            memory_dense_step(z, v, dv, vs, dn_Phi, dn_G0, dn_G1, dn_C, dn_order, dn_rad, dn_infl, dn_off, zt, muz)
+            memory_modes_step(z, v, vm_cf, vm_rad, vm_seg, muz)
+            memory_dense_step(z, v, dn_Phi, dn_Gp, dn_C, dn_order, dn_rad, dn_infl, dn_off, zt, muz)
         for i in range(3):
             if abs(x[i] - x0[i]) > max_trans:
                 return 1, n
@@ -302,7 +304,7 @@ total_force_pre({t}, {x}, {v}, F_exc, 2 * n, Chs, x_ref, fair_B, boll_E, l_inv, 
                 l_slope, broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
                 R, Tm, tens, reac, f)
 if rad_mode == 0:
-    memory_feedthrough({v}, md_D, dn_D, dn_rad, dn_infl, muz, mu)
+    memory_feedthrough({v}, vm_H, muz, mu)
 elif rad_mode == 1:
     memory_history(0, n, out_v, G, hist)
     memory_convolution(0, {v}, gs, hist, mu)

@@ -262,84 +262,65 @@ def memory_state_space(z, v, A, B, C, D, order, rad, infl, off, mu, dz):
 
 
 @numba.njit(cache=True, inline="always")
-def memory_modes_step(z, u0, du0, u1, cf, seg, muz):
-    """Advance the modal radiation states over one step, exactly for a velocity linear
-    from ``u0`` (q̇ at t_n) to ``u1`` (q̇ at t_{n+1}) (verlet integrator), and set
-    ``muz`` (6,) to their memory force ``C z_{n+1}`` (N, N·m), without feed-through.
+def memory_modes_step(s, u, cf, rad, seg, muz):
+    """Advance the radiation modes of the verlet kernel over one step and set ``muz``
+    (6,) to ``C s`` (N, N·m).
 
-    The states ``z_n`` were advanced with the *predicted* velocity at t_n; ``du0 = q̇_n −
-    q̇*_n`` first corrects them to the accepted one (``z_n += Γ1 du0``), so that the
-    stored states are always those of the piecewise-linear history of the accepted
-    velocities and the predictor's error does not accumulate in the memory (without it
-    the pitch free-decay period of the golden test came out 1 % short at dt = 0.2 s).
-
-    Packed form of :func:`mooredsim.solver.radiation.verlet_modes`: row ``b`` of ``cf`` =
-    ``p q g0₁ g0₂ g1₁ g1₂ c1 c2`` (:func:`mooredsim.solver.radiation.step_discretisation`),
-    states ``z[2b]``, ``z[2b+1]``; segment ``k`` of ``seg`` = ``lo hi rad infl``.  Per
-    mode ``z ← [[p, q], [−q, p]] (z + g1 du0) + g0 u0 + g1 u1`` and
-    ``muz[infl] += c1 z₁ + c2 z₂``."""
+    Shifted, normalised form of :func:`mooredsim.solver.radiation.verlet_modes`: per
+    mode (row ``b`` of ``cf`` = ``p q c̃1 c̃2``, states ``s[2b]``, ``s[2b+1]``)
+    ``s ← [[p, q], [−q, p]] s + (u, 0)`` with ``u = q̇_n[rad[b]]`` (the accepted
+    velocity) and ``muz[i] += c̃1 s₁ + c̃2 s₂`` over the modes ``seg[i, 0]:seg[i, 1]``
+    acting on dof i.  This is the exact first-order-hold step of each mode between
+    ``q̇_n`` and the predicted ``q̇*_{n+1}`` (with the states corrected from ``q̇*_n`` to
+    ``q̇_n`` first); the predicted velocity enters through the feed-through ``vm_H``
+    (:func:`memory_feedthrough`).  11 floating-point operations per mode.
+    """
     for i in range(6):
-        muz[i] = 0.0
-    for k in range(seg.shape[0]):
-        ia = seg[k, 2]
-        ua = u0[ia]
-        ub = u1[ia]
-        dc = du0[ia]
         acc = 0.0
-        for b in range(seg[k, 0], seg[k, 1]):
+        for b in range(seg[i, 0], seg[i, 1]):
+            ua = u[rad[b]]
             p = cf[b, 0]
             q = cf[b, 1]
-            g11 = cf[b, 4]
-            g12 = cf[b, 5]
-            w1 = z[2 * b] + g11 * dc
-            w2 = z[2 * b + 1] + g12 * dc
-            n1 = p * w1 + q * w2 + cf[b, 2] * ua + g11 * ub
-            n2 = p * w2 - q * w1 + cf[b, 3] * ua + g12 * ub
-            z[2 * b] = n1
-            z[2 * b + 1] = n2
-            acc += cf[b, 6] * n1 + cf[b, 7] * n2
-        muz[seg[k, 3]] += acc
+            w1 = s[2 * b]
+            w2 = s[2 * b + 1]
+            n1 = p * w1 + q * w2 + ua
+            n2 = p * w2 - q * w1
+            s[2 * b] = n1
+            s[2 * b + 1] = n2
+            acc += cf[b, 2] * n1 + cf[b, 3] * n2
+        muz[i] = acc
 
 
 @numba.njit(cache=True, inline="always")
-def memory_dense_step(z, u0, du0, u1, Phi, G0, G1, C, order, rad, infl, off, zt, muz):
-    """:func:`memory_modes_step` for the couplings left dense: ``z_k ← Φ_k (z_k + Γ1_k du0)
-    + Γ0_k u0 + Γ1_k u1`` (``zt`` scratch of at least the largest order); **adds**
-    ``C_k z_k`` to ``muz``."""
+def memory_dense_step(s, u, Phi, Gp, C, order, rad, infl, off, st, muz):
+    """:func:`memory_modes_step` for the couplings left dense: ``s_k ← Φ_k s_k + Γ'_k u``
+    (``st`` scratch of at least the largest order); **adds** ``C_k s_k`` to ``muz``."""
     for k in range(order.shape[0]):
         r = order[k]
         o = off[k]
-        ua = u0[rad[k]]
-        ub = u1[rad[k]]
-        dc = du0[rad[k]]
+        ua = u[rad[k]]
         for a in range(r):
-            z[o + a] += G1[k, a] * dc
-        for a in range(r):
-            s = G0[k, a] * ua + G1[k, a] * ub
+            acc = Gp[k, a] * ua
             for b in range(r):
-                s += Phi[k, a, b] * z[o + b]
-            zt[a] = s
+                acc += Phi[k, a, b] * s[o + b]
+            st[a] = acc
         acc = 0.0
         for a in range(r):
-            z[o + a] = zt[a]
-            acc += C[k, a] * zt[a]
+            s[o + a] = st[a]
+            acc += C[k, a] * st[a]
         muz[infl[k]] += acc
 
 
 @numba.njit(cache=True, inline="always")
-def memory_feedthrough(v, md_D, D, rad, infl, muz, mu):
-    """``mu = muz + D q̇`` (6,): the memory force of the state-space realisations from their
-    stored output ``muz`` (:func:`memory_modes_step`) plus the feed-through of the modal
-    form (``md_D``, rows absent when zero) and of the dense couplings (``D[k]``)."""
+def memory_feedthrough(v, H, muz, mu):
+    """``mu = muz + H q̇*`` (6,): the verlet kernel's memory force from the mode outputs
+    ``muz`` (:func:`memory_modes_step`) and the feed-through ``H`` (6×6, N·s/m, the
+    ``C Γ1`` of every mode plus the realisations' ``D``) on the predicted velocity."""
     for i in range(6):
-        mu[i] = muz[i]
-    for i in range(md_D.shape[0]):
-        acc = 0.0
+        acc = muz[i]
         for j in range(6):
-            acc += md_D[i, j] * v[j]
-        mu[i] += acc
-    for k in range(D.shape[0]):
-        mu[infl[k]] += D[k] * v[rad[k]]
+            acc += H[i, j] * v[j]
+        mu[i] = acc
 
 
 @numba.njit(cache=True)

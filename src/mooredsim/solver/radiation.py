@@ -94,11 +94,14 @@ class Radiation:
     dn_Phi: np.ndarray = field(default_factory=lambda: np.zeros((0, 1, 1)))  # (n_d, r, r) e^{A dt}
     dn_G0: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))  # (n_d, r)
     dn_G1: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))  # (n_d, r)
-    # the same modes packed for the verlet kernel (:func:`verlet_modes`): one row per
-    # mode, real modes as blocks with ω = 0 and an idle second state, grouped in
-    # segments of one (influenced, radiating) dof pair; states 2 per row, then the dense
-    vm_cf: np.ndarray = field(default_factory=lambda: np.zeros((0, 8)))  # (n_m, 8) p q g0₁ g0₂ g1₁ g1₂ c1 c2
-    vm_seg: np.ndarray = field(default_factory=lambda: np.zeros((0, 4), np.int64))  # (n_s, 4) lo hi rad infl
+    # the same modes in the verlet kernel's shifted, normalised form (:func:`verlet_modes`):
+    # one row per mode, real modes as blocks with ω = 0 and an idle second state, grouped
+    # by influenced dof; states 2 per row, then the dense
+    vm_cf: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))  # (n_m, 4) p q c̃1 c̃2
+    vm_rad: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # (n_m,) radiating dof
+    vm_seg: np.ndarray = field(default_factory=lambda: np.zeros((6, 2), np.int64))  # (6, 2) lo hi per influenced dof
+    vm_H: np.ndarray = field(default_factory=lambda: np.zeros((6, 6)))  # feed-through of v* (Σ C Γ1 + D)
+    dn_Gp: np.ndarray = field(default_factory=lambda: np.zeros((0, 1)))  # (n_d, r) Γ' of the dense couplings
     vm_dn_off: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # dense offsets, verlet layout
     nz_verlet: int = 0  # 2 n_m + Σ dn_order
 
@@ -289,35 +292,70 @@ def step_discretisation(md_f, mr_f, dn_A, dn_B, dn_order, dt: float):
     return md_e, mr_e, Phi, G0, G1
 
 
-def verlet_modes(md_f, md_io, md_e, mr_f, mr_io, mr_e):
-    """Pack the discretised modes for the verlet kernel
-    (:func:`mooredsim.solver.kernel.memory_modes_step`).
+def verlet_modes(md_f, md_io, md_e, mr_f, mr_io, mr_e, md_D, dn_Phi, dn_G0, dn_G1, dn_C, dn_D, dn_order, dn_rad,
+                 dn_infl):
+    """Radiation arrays of the verlet kernel (:func:`mooredsim.solver.kernel.memory_modes_step`).
 
-    Returns ``(vm_cf, vm_seg)``: ``vm_cf`` (n_p + n_r, 8) rows ``p q g0₁ g0₂ g1₁ g1₂ c1 c2``
-    (a real mode ``φ γ0 γ1 c`` becomes ``φ 0 γ0 0 γ1 0 c 0``: its second state stays 0),
-    sorted by (influenced, radiating) dof; ``vm_seg`` (n_s, 4) rows ``lo hi rad infl``,
-    the rows ``lo:hi`` sharing that pair, so the kernel's inner loop reads the input
-    velocities once per segment and has no branch (measured 19.4 → 12 ms per 3-h run for
-    the study-case database's 47 modes).
+    The kernel advances ``z_{n+1} = Φ (z_n + Γ1 (v_n − v*_n)) + Γ0 v_n + Γ1 v*_{n+1}``
+    (first-order hold between the accepted velocity ``v_n`` and the predicted
+    ``v*_{n+1}``, the states corrected from ``v*_n`` to ``v_n`` first).  In the shifted
+    state ``s = z − Γ1 v*`` this is exactly::
+
+        s_{n+1} = Φ s_n + Γ' v_n,   Γ' = Φ Γ1 + Γ0,   C z_{n+1} = C s_{n+1} + (C Γ1) v*_{n+1}
+
+    one input per mode (the accepted velocity), the predicted velocity entering only
+    through the 6×6 matrix ``H = Σ C Γ1 + D`` (a feed-through).  Each mode is scaled so
+    that ``Γ' = (1, 0)`` (a rotation-scaling, which commutes with its block
+    ``Φ = [[p, q], [−q, p]]``), so a mode costs 11 floating-point operations per step.
+
+    Returns ``(vm_cf, vm_rad, vm_seg, vm_H, dn_Gp)``: ``vm_cf`` (n_m, 4) rows
+    ``p q c̃1 c̃2`` (real modes ``φ 0 c̃ 0``, the second state idle), sorted by
+    (influenced, radiating) dof; ``vm_rad`` (n_m,) each mode's radiating dof; ``vm_seg``
+    (6, 2) rows ``lo hi``: the modes acting on influenced dof i (its force is summed in a
+    register; measured faster than segments per (influenced, radiating) pair, 8.2 vs
+    9.5 ms per 3-h run for the 47 modes of the study-case database); ``vm_H`` (6, 6)
+    influenced × radiating, N·s/m; ``dn_Gp`` (n_d, r) ``Γ'`` of the dense couplings.
     """
-    n_p, n_r = md_f.shape[0], mr_f.shape[0]
-    cf = np.zeros((n_p + n_r, 8))
-    cf[:n_p, :6] = md_e
-    cf[:n_p, 6:8] = md_f[:, 2:4]
-    cf[n_p:, 0] = mr_e[:, 0]
-    cf[n_p:, 2] = mr_e[:, 1]
-    cf[n_p:, 4] = mr_e[:, 2]
-    cf[n_p:, 6] = mr_f[:, 1]
-    io = np.concatenate([md_io.reshape(-1, 2), mr_io.reshape(-1, 2)]).astype(np.int64)
-    if io.shape[0] == 0:
-        return np.zeros((0, 8)), np.zeros((0, 4), np.int64)
+    H = np.zeros((6, 6))
+    if md_D.shape[0]:
+        H += md_D
+    rows, io = [], []
+    for b in range(md_f.shape[0]):
+        p, q, g01, g02, g11, g12 = md_e[b]
+        c1, c2 = md_f[b, 2], md_f[b, 3]
+        r, i = int(md_io[b, 0]), int(md_io[b, 1])
+        H[i, r] += c1 * g11 + c2 * g12
+        a1 = p * g11 + q * g12 + g01
+        a2 = -q * g11 + p * g12 + g02
+        if a1 == 0.0 and a2 == 0.0:
+            continue
+        # s = P s̃ with P = [[a1, −a2], [a2, a1]] (P (1, 0) = Γ'); output c̃ = Pᵀ c
+        rows.append((p, q, a1 * c1 + a2 * c2, -a2 * c1 + a1 * c2))
+        io.append((r, i))
+    for k in range(mr_f.shape[0]):
+        phi, g0, g1 = mr_e[k]
+        c = mr_f[k, 1]
+        r, i = int(mr_io[k, 0]), int(mr_io[k, 1])
+        H[i, r] += c * g1
+        a = phi * g1 + g0
+        if a == 0.0:
+            continue
+        rows.append((phi, 0.0, c * a, 0.0))
+        io.append((r, i))
+    n_d = len(dn_order)
+    rmax = dn_Phi.shape[1] if n_d else 1
+    dn_Gp = np.zeros((n_d, rmax))
+    for k in range(n_d):
+        r = int(dn_order[k])
+        dn_Gp[k, :r] = dn_Phi[k, :r, :r] @ dn_G1[k, :r] + dn_G0[k, :r]
+        H[int(dn_infl[k]), int(dn_rad[k])] += float(dn_C[k, :r] @ dn_G1[k, :r]) + float(dn_D[k])
+    cf = np.array(rows, float).reshape(-1, 4)
+    io = np.array(io, np.int64).reshape(-1, 2)
     o = np.lexsort((io[:, 0], io[:, 1]))
     cf, io = cf[o], io[o]
-    key = io[:, 1] * 6 + io[:, 0]
-    lo = np.concatenate([[0], np.nonzero(np.diff(key))[0] + 1])
-    hi = np.concatenate([lo[1:], [len(key)]])
-    seg = np.stack([lo, hi, io[lo, 0], io[lo, 1]], axis=1).astype(np.int64)
-    return np.ascontiguousarray(cf), np.ascontiguousarray(seg)
+    seg = np.stack([np.searchsorted(io[:, 1], np.arange(6), "left"),
+                    np.searchsorted(io[:, 1], np.arange(6), "right")], axis=1).astype(np.int64)
+    return np.ascontiguousarray(cf), np.ascontiguousarray(io[:, 0]), seg, H, dn_Gp
 
 
 def convolution_weights(kernel_at, dt: float, memory_s: float):
@@ -425,11 +463,14 @@ def build_radiation(hydro: xr.Dataset, dt: float, method: str, memory_s: float |
             kern.update(dn_A=np.zeros((0, 1, 1)), dn_B=np.zeros((0, 1)), dn_C=np.zeros((0, 1)))
         md_e, mr_e, dn_Phi, dn_G0, dn_G1 = step_discretisation(md_f, mr_f, kern["dn_A"], kern["dn_B"], dn_order, dt)
         kern.update(md_e=md_e, mr_e=mr_e, dn_Phi=dn_Phi, dn_G0=dn_G0, dn_G1=dn_G1)
-        vm_cf, vm_seg = verlet_modes(md_f, md_io, md_e, mr_f, mr_io, mr_e)
+        vm_cf, vm_rad, vm_seg, vm_H, dn_Gp = verlet_modes(md_f, md_io, md_e, mr_f, mr_io, mr_e, md_D, dn_Phi, dn_G0, dn_G1,
+                                                  kern["dn_C"], kern["dn_D"], dn_order, kern["dn_rad"],
+                                                  kern["dn_infl"])
         n2 = 2 * vm_cf.shape[0]
         vm_dn_off = (n2 + np.concatenate([[0], np.cumsum(dn_order)[:-1]])).astype(np.int64) if dense.any() \
             else np.zeros(0, np.int64)
-        kern.update(vm_cf=vm_cf, vm_seg=vm_seg, vm_dn_off=vm_dn_off, nz_verlet=int(n2 + dn_order.sum()))
+        kern.update(vm_cf=vm_cf, vm_rad=vm_rad, vm_seg=vm_seg, vm_H=vm_H, dn_Gp=dn_Gp, vm_dn_off=vm_dn_off,
+                    nz_verlet=int(n2 + dn_order.sum()))
         return Radiation(0, np.ascontiguousarray(G), gs, *ss, **kern)
     else:
         mode = 2

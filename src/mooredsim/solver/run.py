@@ -264,8 +264,8 @@ def integrate(mod, model: Model, F_exc, sa, x0, v0, eff_p, eff_off, max_trans, m
     if which == "verlet":
         return mod.integrate_verlet(
             n, model.dt, F_exc, model.Minv, model.Chs, sa["x_ref"], x0, v0, mode, rad.G, rad.gs,
-            rad.vm_cf, rad.vm_seg, rad.md_D, rad.dn_Phi, rad.dn_G0, rad.dn_G1, rad.dn_C, rad.dn_D,
-            rad.dn_order, rad.dn_rad, rad.dn_infl, rad.vm_dn_off, nz, *common_sys)
+            rad.vm_cf, rad.vm_rad, rad.vm_seg, rad.vm_H, rad.dn_Phi, rad.dn_Gp, rad.dn_C, rad.dn_order, rad.dn_rad,
+            rad.dn_infl, rad.vm_dn_off, nz, *common_sys)
     if which == "rk4":
         return mod.integrate(
             n, model.dt, F_exc, model.Minv, model.Chs, sa["x_ref"], x0, v0, mode, rad.G, rad.gs,
