@@ -9,8 +9,10 @@ library.  Strength scales 0.5 and 1 of :func:`mooredsim.diagnosis.synthetic.scen
 two truth seeds each.  For every hit the named effect is calibrated (3 seeds; 5 Brent
 evaluations of the strength, then 8 of the joint Nelder–Mead over the strength and the
 candidate's shape parameters); the stick–slip cases are calibrated with the
-fender-friction candidate (μ and v_reg) even when it is not named.  Writes ``results/summary/diagnose_sweep.json`` and merges the headline
-numbers into ``results/summary/diagnose.json`` (key ``hidden_effect_sweep``).
+fender-friction candidate (μ and v_reg) even when it is not named.  Writes
+``results/summary/diagnose_sweep.json`` and merges the headline numbers into
+``results/summary/diagnose.json`` (key ``hidden_effect_sweep``).  The slow-drift
+detection limit is measured first (:func:`test_slow_drift_detection_limit`).
 
 Asserted: hit rate ≥ 80 % among the cases where an effect is named, no case names the
 wrong effect more than 10 % of the time, false alarms ≤ 1 of the no-effect cases, and
@@ -53,21 +55,100 @@ MODELS = {
 }
 
 
-@pytest.mark.full
-def test_hidden_effect_sweep(study_cfg, coarse_db):
+def _setup(study_cfg, coarse_db, effects, duration_s=1200.0):
     from mooredsim.config.hours import hour_record, read_hours
 
+    cfg = copy.deepcopy(study_cfg)
+    cfg["simulation"].update(ramp_s=60.0, effects=effects)
+    hours = [hour_record(r) for _, r in read_hours(cfg["hours_table"]).iterrows() if r["hour_id"] in HOURS]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        setup = DR.build_setup(cfg, coarse_db, hours, DR.catalog_row_for(cfg), seeds=DR.seeds_for(cfg, 6),
+                               sensor_cfg={"gravity_leakage": False}, duration_s=duration_s, segment_s=300.0)
+        return setup, DR.prepare(setup)
+
+
+#: slow-drift truths of the detection-limit ladder (multiples of Newman's drift) and seeds
+SLOW_DRIFT_LADDER = (2.0, 4.0, 6.0, 8.0, 12.0, 16.0)
+LADDER_SEEDS = (7001, 7002, 7003)
+
+
+@pytest.mark.full
+def test_slow_drift_detection_limit(study_cfg, coarse_db):
+    """The detection limit of slow drift, measured: model A (first-order waves only), a
+    truth with Newman drift at 2–16× its strength, three truth seeds each, 20-min
+    records, every candidate.  Records, per strength, how often slow drift is named and
+    how often it ranks first, the variance ratio of Newman drift (strength 1, alone) to
+    the first-order response in each band, and the smallest strength named in every
+    seed (``results/summary/diagnose_sweep.json`` → ``slow_drift_detection_limit``).
+
+    Asserted (what the method must do whatever the limit): no case names another
+    effect, and at the strongest truth (16×, far above the seed noise) every seed names
+    slow drift."""
+    from mooredsim.analysis.spectra import band_energy, record_spectra
+
+    setup, prep = _setup(study_cfg, coarse_db, {"first_order_waves": {}})
+
+    def energies(eff):
+        out = []
+        for seed in setup.seeds[:3]:
+            for h in setup.hours:
+                run = SG.run_hour(setup, h, seed, eff)
+                rec = SG.measured_record(run, setup.sensor_cfg, seed, int(h["hour_index"]))
+                e = band_energy(record_spectra(rec, setup.analysis_cfg), {b.name: (b.f_lo, b.f_hi) for b in setup.bands})
+                out.append(e.sel(channel=["surge", "sway"]).values)
+        return np.mean(out, axis=0)
+
+    e1, e2 = energies({"first_order_waves": {}}), energies({"slow_drift": {"strength": 1.0}})
+    ratio = {ch: {b.name: float(e2[i, j] / e1[i, j]) for j, b in enumerate(setup.bands)}
+             for i, ch in enumerate(("surge", "sway"))}
+    rows = []
+    for st in SLOW_DRIFT_LADDER:
+        sc = SY.Scenario("slow_drift", "slow_drift", {"slow_drift": {"strength": st}})
+        for seed in LADDER_SEEDS:
+            eff, sen = sc.truth(setup.effects, setup.sensor_cfg)
+            ms = copy.copy(setup)
+            ms.seeds = [seed]
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                m = SG.simulate_features(ms, eff, sen).isel(seed=0, drop=True)
+                d = DR.diagnose(setup, m, prepared=prep, do_calibrate=False)
+            tb = d.ranking.table
+            sd = tb[tb["effect_candidate"] == "slow_drift"].iloc[0]
+            rows.append({"strength": st, "seed": seed, "verdict": d.ranking.verdict,
+                         "top": str(tb.iloc[0]["effect_candidate"]), "slow_drift_z": float(sd["z"]),
+                         "z_threshold": float(d.ranking.z_threshold), "joint_error": d.history[0]["joint_error"]})
+            print(json.dumps(rows[-1]), flush=True)
+    per = {}
+    for st in SLOW_DRIFT_LADDER:
+        rs = [r for r in rows if r["strength"] == st]
+        per[str(st)] = {"named": sum(r["verdict"] == "slow_drift" for r in rs),
+                        "ranked_first": sum(r["top"] == "slow_drift" for r in rs), "cases": len(rs)}
+    always = [st for st in SLOW_DRIFT_LADDER if per[str(st)]["named"] == len(LADDER_SEEDS)]
+    result = {"record_s": 1200.0, "hours": list(HOURS), "seeds": list(LADDER_SEEDS), "by_strength": per,
+              "smallest_strength_named_in_every_seed": min(always) if always else None,
+              "smallest_strength_named": min((r["strength"] for r in rows if r["verdict"] == "slow_drift"),
+                                             default=None),
+              "newman_to_first_order_variance": ratio,
+              "signatures": {str(c): float(x) for c, x in zip(prep.signatures["candidate"].values,
+                                                               prep.signatures["snr"].values)
+                             if str(c).startswith("slow_drift")},
+              "cases": rows}
+    p = REPO / "results" / "summary" / "diagnose_sweep.json"
+    current = json.loads(p.read_text()) if p.exists() else {}
+    current["slow_drift_detection_limit"] = result
+    write_json(current, p)
+    wrong = [r for r in rows if r["verdict"] not in ("slow_drift", R.NOTHING, R.UNEXPLAINED)]
+    assert not wrong, wrong
+    assert per[str(max(SLOW_DRIFT_LADDER))]["named"] == len(LADDER_SEEDS), per
+
+
+@pytest.mark.full
+def test_hidden_effect_sweep(study_cfg, coarse_db):
     t0 = time.time()
     cases = []
     for model_name, (effects, names) in MODELS.items():
-        cfg = copy.deepcopy(study_cfg)
-        cfg["simulation"].update(ramp_s=60.0, effects=effects)
-        hours = [hour_record(r) for _, r in read_hours(cfg["hours_table"]).iterrows() if r["hour_id"] in HOURS]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            setup = DR.build_setup(cfg, coarse_db, hours, DR.catalog_row_for(cfg), seeds=DR.seeds_for(cfg, 6),
-                                   sensor_cfg={"gravity_leakage": False}, duration_s=1200.0, segment_s=300.0)
-            prep = DR.prepare(setup)
+        setup, prep = _setup(study_cfg, coarse_db, effects)
         cal_setup = copy.copy(setup)
         cal_setup.seeds = setup.seeds[:3]
         done = set()
@@ -181,8 +262,14 @@ def write_summary(summary: dict) -> None:
     """results/summary/diagnose_sweep.json, the ``hidden_effect_sweep`` key of
     results/summary/diagnose.json, and the copy the diagnose rule reports."""
     out = REPO / "results" / "summary"
+    prev = json.loads((out / "diagnose_sweep.json").read_text()) if (out / "diagnose_sweep.json").exists() else {}
+    if "slow_drift_detection_limit" in prev:  # written by test_slow_drift_detection_limit
+        summary = {**summary, "slow_drift_detection_limit": prev["slow_drift_detection_limit"]}
     write_json(summary, out / "diagnose_sweep.json")
     head = {k: v for k, v in summary.items() if k != "cases"}
+    if "slow_drift_detection_limit" in head:
+        head["slow_drift_detection_limit"] = {k: v for k, v in head["slow_drift_detection_limit"].items()
+                                              if k != "cases"}
     p = out / "diagnose.json"
     current = json.loads(p.read_text()) if p.exists() else {}
     current["hidden_effect_sweep"] = head

@@ -26,9 +26,9 @@ A signature is itself a Monte Carlo estimate: with ``D_s = F_s(model + dose) −
 F_s(model)`` its error variance is ``Σ var_s(D) / n_s``.  Its signal-to-noise ratio is
 ``SNR² = ‖mean_s D‖² / (Σ var_s(D) / n_s) − 1`` (the bias of ‖mean D‖² removed); a
 signature with SNR below :data:`SIGNATURE_MIN_SNR` points in a direction dominated by
-its own sampling error (cosine to the true direction ``SNR / √(1 + SNR²)`` < 0.95), so
-its dose is stepped up the ladder (×3 from ``off``) until the SNR is reached or the
-bound is (:func:`compute_signatures`).  This is what made slow drift at the study's
+its own sampling error (cosine to the true direction ``SNR / √(1 + SNR²)`` < 0.95); when
+both rungs of a candidate's ladder are below it, stronger doses (×3 from ``off``) are
+added until one reaches it or the bound is reached (:func:`compute_signatures`).  This is what made slow drift at the study's
 small sea states undetectable before: its dose-1 signature was pure sampling noise.
 """
 
@@ -335,10 +335,12 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
     Each candidate with a strength gets two signatures, at its dose and at
     :func:`dose_ladder`'s stronger dose: friction, stiffness or damping act
     nonlinearly on log band energies (a little friction damps, a lot of it sticks), so
-    one dose's direction would not represent a stronger missing effect.  When the
-    signature at the dose has a signal-to-noise ratio (:func:`signature_snr`) below
-    ``min_snr``, the dose is stepped up by ``ratio`` (from ``off``) until it is reached
-    or the bound is; the ladder then starts there.  The signature labels are
+    one dose's direction would not represent a stronger missing effect.  When both
+    have a signal-to-noise ratio (:func:`signature_snr`) below ``min_snr``, the dose is
+    stepped up by ``ratio`` (from ``off``) until one clears it or the bound is reached,
+    and that dose and the rung above it are added (the low doses stay: log band
+    energies are nonlinear in the strength, so a weak truth is best matched by a weak
+    dose's direction when that one is not pure noise).  The signature labels are
     ``name@dose``; :func:`base_name` recovers the candidate.  The coordinate ``snr``
     holds each signature's SNR.
     """
@@ -357,23 +359,31 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
         return (F - baseline) / (sigma * np.sqrt(1.0 + 1.0 / n))
 
     for c in candidates:
+        doses = dose_ladder(c, ratio)
         done = {}
-        start = None
-        if c.parameter is not None:
-            dose = float(c.dose)
-            while True:
-                D = diff_of(dataclasses.replace(c, dose=dose))
-                done[dose] = D
+        for dose in doses:
+            cd = c if dose is None else dataclasses.replace(c, dose=dose)
+            done[dose] = diff_of(cd)
+        if c.parameter is not None and max(signature_snr(D) for D in done.values()) < min_snr:
+            dose = doses[-1]
+            while True:  # step up until one signature clears its sampling noise
                 nxt = next_dose(c, dose, ratio)
-                if signature_snr(D) >= min_snr or abs(nxt - dose) <= 1e-12:
+                if abs(nxt - dose) <= 1e-12:
                     break
                 log.info("signature of %s at %s = %.4g: SNR %.2f < %.1f, dose stepped up to %.4g",
-                         c.name, c.parameter, dose, signature_snr(D), min_snr, nxt)
+                         c.name, c.parameter, dose, signature_snr(done[dose]), min_snr, nxt)
                 dose = nxt
-            start = dose
-        for dose in dose_ladder(c, ratio, start):
+                done[dose] = diff_of(dataclasses.replace(c, dose=dose))
+                doses.append(dose)
+                if signature_snr(done[dose]) >= min_snr:
+                    nxt = next_dose(c, dose, ratio)
+                    if abs(nxt - dose) > 1e-12:  # and the rung above it, as for the dose
+                        done[nxt] = diff_of(dataclasses.replace(c, dose=nxt))
+                        doses.append(nxt)
+                    break
+        for dose in doses:
             cd = c if dose is None else dataclasses.replace(c, dose=dose)
-            D = done[dose] if dose in done else diff_of(cd)
+            D = done[dose]
             sigs.append(D.mean("seed"))
             snrs.append(signature_snr(D))
             used.append(cd)

@@ -5,8 +5,8 @@ form or parameters that differ from the candidate's own: stick–slip friction w
 candidate is a smoothed Coulomb law, free long waves where the candidate is bound
 long waves, an NPD (DNV-RP-C205) gust spectrum where the candidate uses Davenport's, Ikeda-type
 quadratic plus linear roll damping where the candidate varies the linear part, a
-softer line stiffness where the candidate's dose is stiffer, slow drift stronger than
-the dose, gravity leakage plus sensor noise.  ``expected`` names the candidate of
+softer line stiffness where the candidate's dose is stiffer, slow drift 8–16× Newman's
+(the detection limit at the study's sea states is ~10×), gravity leakage plus sensor noise.  ``expected`` names the candidate of
 :data:`mooredsim.diagnosis.signatures.LIBRARY` that a good diagnosis should name
 (``None``: "nothing detectable").
 
@@ -115,7 +115,10 @@ def scenarios(scale: float = 1.0) -> list[Scenario]:
     s = float(scale)
     return [
         Scenario("none", None),
-        Scenario("slow_drift_strong", "slow_drift", {"slow_drift": {"strength": 8.0 * s}}),
+        # Newman drift at the study's in-port sea states is ~0.3 % of the first-order
+        # low-frequency surge variance; the measured detection limit with 20-min
+        # records is ~10× (docs/diagnosis.md), so the sweep's truths are 8× and 16×
+        Scenario("slow_drift_strong", "slow_drift", {"slow_drift": {"strength": 16.0 * s}}),
         Scenario("free_long_waves", "infragravity",
                  {"free_long_waves": {"hm0_m": 0.08 * s, "tp_s": 80.0, "spread_deg": 20.0}}),
         Scenario("wind_npd_gusts", "wind_gusts",
