@@ -20,7 +20,9 @@ Prints ``name=value`` lines:
                            ``getrusage`` at the job's entry (stored in the store's attributes);
 ``job_setup_cpu_s``        CPU seconds once per job inside it: database, model matrices, effects;
 ``job_first_hour_extra_cpu_s``: the first hour's excess over a later hour (numba kernels
-                           loaded from their cache, lazy imports);
+                           loaded from their cache — compiled beforehand by a short warm-up
+                           run, as the first jobs of a full run do for the others — and
+                           lazy imports);
 ``job_store_write_cpu_s``  CPU seconds of writing one job's zarr store (re-written here);
 ``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per later berthing hour
                            (12 runs, reading the excitation, analysis), from the store's
@@ -122,6 +124,7 @@ def main(argv=None) -> int:
     # synthetic 1-h measurements of configuration 310, seed 5
     if not (camp / "forcing.csv").exists():
         write_measurements(cfg, hydro, hours, camp, find_row, find_hour, physics_config, simulate_run)
+    warm_caches(cfg, hydro)
     t_cat, _ = snakemake(["catalog", "--cores", "2"], work, [CONFIG, over])
     t_sk, _ = snakemake(["skill", "--cores", "2"], work, [CONFIG, over])
     n_runs = len(ids) * len(hours) * len(cfg["simulation"]["seeds"])
@@ -223,6 +226,25 @@ def cell_seconds(stores, measured_path, analysis_cfg) -> float:
             t += time.process_time() - t0
             n += st.sizes["config"]
     return t / n
+
+
+def warm_caches(cfg, hydro) -> None:
+    """Compile the numba kernels of a catalog job once, into their on-disk caches.
+
+    In a full run only the first jobs compile; every later job loads the kernels from
+    the cache (counted in its first hour).  One 60-s run of one configuration does it,
+    so that the measured jobs are such later jobs.
+    """
+    import copy
+
+    from mooredsim.catalog import jobs
+    from mooredsim.catalog.regenerate import find_hour, find_row
+
+    phys = copy.deepcopy(jobs.physics_config(cfg))
+    phys["simulation"].update(duration_s=600.0, ramp_s=60.0)
+    phys["analysis"] = dict(phys["analysis"], segment_s=200.0)
+    hour = find_hour(cfg, "E1")
+    jobs.run_chunk(phys, [find_row(cfg, 0), find_row(cfg, 1)], [hour], str(hydro), seeds=[1])
 
 
 def store_write_seconds(store: Path, work: Path) -> float:
