@@ -161,3 +161,28 @@ def test_the_job_sensor_chain_is_model_record_bit_for_bit(setup, coarse_db, sens
     # the chain changes the heave record where it filters it (the comparison is not vacuous)
     filtered = sensor_cfg is None or "heave" in ((sensor_cfg.get("highpass") or {}).get("channels") or [])
     assert np.array_equal(got[2], run["motion"].values[:, 2]) != filtered
+
+
+@pytest.mark.parametrize("integrator", ["verlet", "rk4"])
+def test_the_job_integrates_with_the_configured_scheme(setup, coarse_db, integrator):
+    """``simulation.integrator`` reaches the runs of a job fed stored excitation: the
+    rebuilt model carries the configured scheme (reference: ``prepare_forcing``'s model
+    for the same config) and the run equals ``run_case`` bit for bit."""
+    from mooredsim.solver import run
+
+    cfg = dict(setup["cfg"], simulation=dict(setup["cfg"]["simulation"], integrator=integrator,
+                                             duration_s=60.0, ramp_s=10.0, seeds=[11]))
+    hour = setup["hours"][0]
+    builder = cforcing.ForcingBuilder(cfg, coarse_db)
+    ref_forcing = run.prepare_forcing(cfg, coarse_db, hour, hour["hour_index"], 11)
+    assert builder.model.integrator == ref_forcing.model.integrator == integrator
+    forcing = builder.forcing(hour, 11, ref_forcing.force)
+    row = setup["plan"].rows[310]
+    from mooredsim.mooring.layout import build_system
+
+    system = build_system(cfg, hour["plan"], jobs._row_series(row), hour["sea_level_m"],
+                          np.asarray(coarse_db.attrs["cog_ship_frame"]))
+    got = run.run_system(forcing, system)
+    ref = run.run_system(ref_forcing, system)
+    assert got.attrs["integrator"] == integrator
+    assert np.array_equal(got["motion"].values, ref["motion"].values, equal_nan=True)

@@ -180,7 +180,8 @@ class ForcingBuilder:
         self.sim = sim
         self.dt, self.ramp_s, self.duration_s = _timing(sim)
         self.model = prepare_model(hydro, self.dt, sim.get("radiation", "state_space"),
-                                   cfg.get("hydro", {}).get("retardation", {}).get("memory_s"))
+                                   cfg.get("hydro", {}).get("retardation", {}).get("memory_s"),
+                                   sim.get("integrator", "verlet"))
         resolved = registry.resolve(sim.get("effects", {}), sim.get("user_effect_modules", ()))
         self.state_effects = [(e, p) for e, p in resolved if e.kind == "state"]
         self.system_effects = [(e, p) for e, p in resolved if e.kind not in ("state", "excitation")]
