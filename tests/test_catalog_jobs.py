@@ -160,3 +160,37 @@ def test_baseline_scenario_is_the_catalog_run_and_jonswap_is_unimodal(quick_cfg,
     assert len(hours[0]["partitions"]) >= 2
     # zero pretension and hysteresis change the response
     assert not np.array_equal(sc["spectrum"].sel(config=2).values, sc["spectrum"].sel(config=1).values)
+
+
+def test_systems_cached_over_hours_equal_fresh_builds(quick_cfg, plan):
+    """build_systems with the job's cache (a (plan, configuration) built once, moved to
+    each later hour's sea level) gives every hour exactly the systems a fresh
+    build_system gives (reference: build_systems without cache; tolerance: none), and
+    reads the tables only once per (plan, configuration)."""
+    import dataclasses
+
+    import mooredsim.mooring.layout as layout
+
+    cfg = jobs.physics_config(quick_cfg)
+    cog = (-2.0, 0.0, 10.5)
+    rows = [plan.rows[0], plan.rows[310], plan.rows[647]]
+    hours = plan.hours
+    assert len({h["sea_level_m"] for h in hours}) > 1 and len({h["plan"] for h in hours}) > 1
+    cache: dict = {}
+    for hour in hours:
+        cached = jobs.build_systems(cfg, rows, hour, cog, cache)
+        fresh = jobs.build_systems(cfg, rows, hour, cog)
+        for cid, s in fresh.items():
+            c = cached[cid]
+            for f in dataclasses.fields(s):
+                a, b = getattr(c, f.name), getattr(s, f.name)
+                if f.name == "meta":
+                    assert a.keys() == b.keys()
+                    for k in a:
+                        assert np.array_equal(a[k], b[k]) if isinstance(a[k], np.ndarray) else a[k] == b[k], k
+                elif isinstance(a, np.ndarray):
+                    assert np.array_equal(a, b) and a.dtype == b.dtype, (hour["hour_id"], cid, f.name)
+                else:
+                    assert a == b, (hour["hour_id"], cid, f.name)
+    assert len(cache) == len(rows) * len({h["plan"] for h in hours})
+    assert all(isinstance(s, layout.MooringSystem) for s in cache.values())

@@ -151,3 +151,39 @@ def test_mbl_between_table_diameters_scales_with_cross_section():
     assert mbl_for_diameter(table, 66.0) > 560.0
     with pytest.raises(ValueError, match=r"line L1: diameter 80.0 mm is outside mooring.mbl_table"):
         mbl_for_diameter(table, 80.0, "line L1")
+
+
+def _assert_systems_identical(a, b):
+    """Every field of two MooringSystems equal bit for bit (arrays: exact equality)."""
+    import dataclasses
+
+    for f in dataclasses.fields(a):
+        va, vb = getattr(a, f.name), getattr(b, f.name)
+        if f.name == "meta":
+            assert va.keys() == vb.keys()
+            for k in va:
+                if isinstance(va[k], np.ndarray):
+                    assert va[k].dtype == vb[k].dtype and np.array_equal(va[k], vb[k]), k
+                else:
+                    assert va[k] == vb[k], k
+        elif isinstance(va, np.ndarray):
+            assert va.dtype == vb.dtype and va.shape == vb.shape and np.array_equal(va, vb), f.name
+        else:
+            assert va == vb, f.name
+
+
+@pytest.mark.parametrize("plan", ["a", "b", "c"])
+def test_with_sea_level_is_build_system_bit_for_bit(cfg, opt1, plan):
+    """with_sea_level (the catalog job's per-hour shortcut) equals a fresh build_system
+    at the new sea level exactly (reference: build_system itself; tolerance: none), and
+    the moved system differs from the original where the sea level enters."""
+    from mooredsim.mooring.layout import with_sea_level
+
+    base = build_system(cfg, plan, opt1, 0.37, COG)
+    for sea in (-1.21, 0.0, 0.37, 2.9):
+        moved = with_sea_level(base, cfg, sea, COG)
+        _assert_systems_identical(moved, build_system(cfg, plan, opt1, sea, COG))
+    moved = with_sea_level(base, cfg, 2.9, COG)
+    assert moved.cog_rest_E[2] - base.cog_rest_E[2] == pytest.approx(2.9 - 0.37, abs=1e-12)
+    assert base.meta["sea_level_m"] == 0.37  # the original is not modified
+    assert not np.array_equal(moved.meta["line_rest_length"], base.meta["line_rest_length"])

@@ -94,16 +94,30 @@ def _row_series(row) -> pd.Series:
     raise CatalogJobError(f"catalog row must be a dict or pandas Series, got {type(row).__name__}")
 
 
-def build_systems(cfg: dict, rows, hour: dict, cog) -> dict:
-    """The mooring system of each configuration for one hour (plan and sea level)."""
-    from mooredsim.mooring.layout import build_system
+def build_systems(cfg: dict, rows, hour: dict, cog, cache: dict | None = None) -> dict:
+    """The mooring system of each configuration for one hour (plan and sea level).
+
+    With ``cache`` (a dict kept by the caller for one ``cfg``, ``rows`` and ``cog``,
+    e.g. one job), the system of a (plan, configuration) built for an earlier hour is
+    moved to this hour's sea level (:func:`mooredsim.mooring.layout.with_sea_level`,
+    bit-identical to a new :func:`~mooredsim.mooring.layout.build_system`) instead of
+    being rebuilt from the tables.
+    """
+    from mooredsim.mooring.layout import build_system, with_sea_level
 
     out = {}
+    plan, sea = hour["plan"], float(hour["sea_level_m"])
     for row in rows:
         r = _row_series(row)
         cid = int(r["config_id"])
         try:
-            out[cid] = build_system(cfg, hour["plan"], r, float(hour["sea_level_m"]), cog)
+            base = None if cache is None else cache.get((str(plan), cid))
+            if base is None:
+                out[cid] = build_system(cfg, plan, r, sea, cog)
+                if cache is not None:
+                    cache[(str(plan), cid)] = out[cid]
+            else:
+                out[cid] = with_sea_level(base, cfg, sea, cog)
         except Exception as err:  # re-raised with the configuration and hour named
             raise CatalogJobError(
                 f"configuration {cid}, hour {hour.get('hour_id')!r}: cannot build the mooring system: {err}"
@@ -333,6 +347,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
             raise CatalogJobError(f"no stored excitation for hours {lacking}")
     builder = None
     chain = SensorChain(sensor)
+    system_cache: dict = {}
 
     acc = None
     n_runs = len(rows) * len(hours) * len(seeds)
@@ -345,7 +360,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
             break
         ts = time.process_time()
         th, before = ts, dict(timings)
-        systems = build_systems(cfg, rows, hour, cog)
+        systems = build_systems(cfg, rows, hour, cog, system_cache)
         timings["system_s"] += time.process_time() - ts
         if acc is None:
             fenders = list(next(iter(systems.values())).fender_names)

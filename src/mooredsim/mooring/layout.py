@@ -30,6 +30,7 @@ ropes).
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -89,6 +90,41 @@ def mbl_for_diameter(mbl_by_d: Mapping[float, float], d_mm: float, what: str = "
     return float(np.interp(d_mm, ds, c) * d_mm**2)
 
 
+def _rest_z(ship: Mapping, sea_level_m: float, cog: np.ndarray) -> float:
+    """CoG height in E at rest (m): keel at ``sea_level - T``, CoG ``z_CoG`` above it."""
+    return sea_level_m - float(ship["draught_m"]) + cog[2]
+
+
+def _rest_lengths(cog_E: np.ndarray, fl_B: np.ndarray, bo_E: np.ndarray) -> np.ndarray:
+    """Fairlead–bollard distances at rest (m; B parallel to E at rest)."""
+    return np.linalg.norm(cog_E + fl_B - bo_E, axis=1)
+
+
+def with_sea_level(system: MooringSystem, cfg: Mapping, sea_level_m: float,
+                   cog_ship_frame: Sequence[float]) -> MooringSystem:
+    """``system`` (from :func:`build_system`) moved to another hour's sea level (m above LWL).
+
+    The sea level enters :func:`build_system` only through the CoG height at rest
+    (``z_G = sea_level - T + z_CoG``; the bollards stay at their height above LWL) and
+    the rest lengths that follow from it, so this is ``build_system(cfg, plan, row,
+    sea_level_m, cog_ship_frame)`` for the plan and row ``system`` was built with,
+    computed with the same expressions (bit-identical, tested in
+    ``tests/test_layout.py``) without re-reading the tables.  The arrays that do not
+    depend on the sea level are shared with ``system`` (no code mutates a system's
+    arrays in place; the effects copy what they change).
+    """
+    cog = np.asarray(cog_ship_frame, dtype=float)
+    if cog.shape != (3,) or not np.all(np.isfinite(cog)):
+        raise ValueError(f"cog_ship_frame must be 3 finite numbers (value {cog_ship_frame!r})")
+    sea_level_m = float(sea_level_m)
+    cog_E = np.array(system.cog_rest_E, dtype=float, copy=True)
+    cog_E[2] = _rest_z(cfg["ship"], sea_level_m, cog)
+    meta = dict(system.meta)
+    meta["sea_level_m"] = sea_level_m
+    meta["line_rest_length"] = _rest_lengths(cog_E, system.line_fairlead_B, system.line_bollard_E)
+    return dataclasses.replace(system, cog_rest_E=cog_E, meta=meta)
+
+
 def build_system(cfg: Mapping, plan: str, catalog_row: Mapping, sea_level_m: float,
                  cog_ship_frame: Sequence[float]) -> MooringSystem:
     """The mooring system of one (plan, configuration, hour).
@@ -144,7 +180,7 @@ def build_system(cfg: Mapping, plan: str, catalog_row: Mapping, sea_level_m: flo
     cog_E = np.array([
         float(ship["midship_x_m"]) + cog[0],
         face_y + half_beam,
-        sea_level_m - float(ship["draught_m"]) + cog[2],
+        _rest_z(ship, sea_level_m, cog),
     ])
 
     names = list(plans[plan])
@@ -176,7 +212,7 @@ def build_system(cfg: Mapping, plan: str, catalog_row: Mapping, sea_level_m: flo
         dia.append(d_mm * MM)
     strain, tension = _stack(lcurves)
     fl_B, bo_E = np.array(fl_B), np.array(bo_E)
-    rest_len = np.linalg.norm(cog_E + fl_B - bo_E, axis=1)
+    rest_len = _rest_lengths(cog_E, fl_B, bo_E)
 
     f_names, f_types, f_pos, f_curves, f_h, f_mu = [], [], [], [], [], []
     for _, r in fenders.iterrows():
