@@ -578,17 +578,19 @@ def test_integrator_convergence_order_by_dt_halving(db_coupled, integrator, orde
 def test_verlet_radiation_step_is_the_exact_first_order_hold_of_each_realisation(db_coupled):
     """The verlet kernel's radiation step (shifted, normalised modes of
     ``radiation.verlet_modes`` advanced by ``kernel.memory_modes_step``, predicted
-    velocity through ``vm_H``) equals, to rounding (1e-9 of the force scale), the direct
+    velocity through ``vm_H``; modes in the packed layout of ``kernel.pack_modes``)
+    equals, to rounding (1e-9 of the force scale), the direct
     recursion on each stored realisation ``z_{n+1} = Φ (z_n + Γ1 (v_n − v*_n)) + Γ0 v_n
     + Γ1 v*_{n+1}``, ``μ = C z + D v*`` with ``Φ, Γ0, Γ1`` integrated independently by
     ``scipy.integrate.solve_ivp`` for an input linear over the step (rtol 1e-12), over
     40 steps of random accepted and predicted velocities."""
     from scipy.integrate import solve_ivp
 
-    from mooredsim.solver.kernel import memory_feedthrough, memory_modes_step
+    from mooredsim.solver.kernel import memory_feedthrough, memory_modes_step, pack_modes
     from mooredsim.solver.radiation import build_radiation
 
     rad = build_radiation(db_coupled, DT, "state_space")
+    w, rad_u, seg_u = pack_modes(rad.vm_cf, rad.vm_rad, rad.vm_seg)
     assert rad.vm_cf.shape[0] > 0 and rad.dn_order.size == 0
     rng = np.random.default_rng(3)
     n = 40
@@ -608,7 +610,6 @@ def test_verlet_radiation_step_is_the_exact_first_order_hold_of_each_realisation
         G1 = resp(np.zeros(r), 0.0, 1.0)
         # the kernel's shifted states start at s = z − Γ1 v* = 0: z_0 = Γ1 v*_0
         mats.append((Phi, G0, G1, G1 * vs[0, int(rad.ss_rad[k])]))
-    s = np.zeros(rad.nz_verlet)
     muz, mu = np.zeros(6), np.zeros(6)
     for m in range(n):
         ref = np.zeros(6)
@@ -616,6 +617,82 @@ def test_verlet_radiation_step_is_the_exact_first_order_hold_of_each_realisation
             i, j = int(rad.ss_rad[k]), int(rad.ss_infl[k])
             z[:] = Phi @ (z + G1 * (v[m, i] - vs[m, i])) + G0 * v[m, i] + G1 * vs[m + 1, i]
             ref[j] += rad.ss_C[k, :len(z)] @ z + rad.ss_D[k] * vs[m + 1, i]
-        memory_modes_step(s, v[m], rad.vm_cf, rad.vm_rad, rad.vm_seg, muz)
+        memory_modes_step(w, v[m], rad_u, seg_u, muz)
         memory_feedthrough(vs[m + 1], rad.vm_H, muz, mu)
         assert np.allclose(mu, ref, rtol=0.0, atol=1e-9 * np.abs(ref).max()), (m, mu, ref)
+
+
+def _block_matrix(rng, symmetric_hull=True):
+    M = rng.normal(size=(6, 6)) * 10.0 ** rng.uniform(-3, 6, size=(6, 6))
+    if symmetric_hull:
+        M[(np.add.outer(np.arange(6), np.arange(6)) % 2) == 1] = 0.0
+    return M
+
+
+def test_block_structured_products_are_bit_identical_to_the_dense_ones():
+    """The products of the verlet/RK4 kernels restricted to the port/starboard block
+    pattern ({surge, heave, pitch} × {sway, roll, yaw} decoupled; ``kernel.matvec_blocks``,
+    ``hydrostatic_force``, ``memory_feedthrough_blocks``) equal the dense products bit
+    for bit (the skipped terms are exact zeros) on 50 random symmetric-hull matrices
+    spanning 9 decades, and equal ``M @ v`` to 1e-13 relative; the pattern test
+    ``is_block_pattern`` accepts them and rejects a matrix with one off-block entry (a
+    non-symmetric hull, which then takes the dense path)."""
+    import numba
+
+    from mooredsim.solver import kernel as K
+
+    @numba.njit
+    def products(M, v, F, x, x_ref, muz, blocks):
+        a = np.zeros(6)
+        f = np.zeros(6)
+        mu = np.zeros(6)
+        if blocks:
+            K.matvec_blocks(M, v, a)
+            K.memory_feedthrough_blocks(v, M, muz, mu)
+        else:
+            K.matvec_dense(M, v, a)
+            K.memory_feedthrough(v, M, muz, mu)
+        K.hydrostatic_force(F, 1, M, x, x_ref, blocks, f)
+        return a, f, mu
+
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        M = _block_matrix(rng)
+        assert K.is_block_pattern(M)
+        v, x, x_ref, muz = (rng.normal(size=6) for _ in range(4))
+        F = rng.normal(size=(3, 6)) * 1e5
+        blk = products(M, v, F, x, x_ref, muz, True)
+        dense = products(M, v, F, x, x_ref, muz, False)
+        for b, d in zip(blk, dense):
+            assert np.array_equal(b, d)
+        scale = np.abs(M).max() * np.abs(v).max()
+        assert np.allclose(blk[0], M @ v, rtol=0.0, atol=1e-13 * scale)
+        assert np.allclose(blk[1], F[1] - M @ (x - x_ref), rtol=0.0, atol=1e-13 * (scale + np.abs(F).max()))
+    M = _block_matrix(rng)
+    M[2, 5] = 1e-3
+    assert not K.is_block_pattern(M)
+
+
+def test_run_on_the_dense_product_path_equals_the_block_path(db_coupled):
+    """A run whose matrices leave the block pattern (an off-block entry of 1e-300 in
+    ``(M + A∞)⁻¹``, so the kernel takes the dense products; the entry's contribution is
+    absorbed by rounding) reproduces the block-path run bit for bit, with both
+    integrators (irregular sea, lines and fenders in contact, 200 s)."""
+    from mooredsim.solver.kernel import is_block_pattern
+
+    f = _irregular(db_coupled, seed=7, hs=0.5)
+    pier = np.array([0.0, -3.0e5, 0.0, 0.0, 0.0, 0.0])
+    sys_ = ship_system(hysteresis=0.1, mu=0.2)
+    for integrator in ("verlet", "rk4"):
+        fo, _ = _forcing(db_coupled, lambda t: f(t) - OFF_BERTH + pier, 50.0, 200.0, integrator=integrator)
+        assert is_block_pattern(fo.model.Minv) and is_block_pattern(fo.model.Chs)
+        Minv = fo.model.Minv.copy()
+        Minv[1, 0] = 1e-300
+        fo_dense = dataclasses.replace(fo, model=dataclasses.replace(fo.model, Minv=Minv))
+        assert not is_block_pattern(fo_dense.model.Minv)
+        a = run_system(fo, sys_)
+        b = run_system(fo_dense, sys_)
+        assert not a.attrs["failed"]
+        assert float(a.fender_reaction.max()) > 0.0
+        for var in ("motion", "velocity", "line_tension", "fender_reaction"):
+            assert np.array_equal(a[var].values, b[var].values), (integrator, var)

@@ -108,21 +108,79 @@ def mechanical_force(x, v, F_exc, row, Chs, x_ref,
     add_generalised(Tm, lx + fx, ly + fy, lz + fz, lmx + fmx, lmy + fmy, lmz + fmz, f)
 
 
+@numba.njit(cache=True)
+def is_block_pattern(M):
+    """True when the 6×6 matrix ``M`` couples {surge, heave, pitch} only among themselves
+    and {sway, roll, yaw} only among themselves (``M[i, j] == 0`` whenever ``i + j`` is
+    odd): the pattern of ``(M + A∞)⁻¹``, the hydrostatic stiffness and the radiation
+    feed-through of a port/starboard symmetric hull (Newman 1977, *Marine
+    Hydrodynamics*, §6.16: the longitudinal and lateral modes decouple)."""
+    for i in range(6):
+        for j in range(6):
+            if (i + j) % 2 == 1 and M[i, j] != 0.0:
+                return False
+    return True
+
+
 @numba.njit(cache=True, inline="always")
-def mechanical_force_pre(x, v, F_exc, row, Chs, x_ref,
-                         fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope, broken,
+def matvec_blocks(M, v, out):
+    """``out = M v`` (6,) for ``M`` with the pattern of :func:`is_block_pattern`: the 18
+    structural zeros skipped, the remaining terms summed from 0 in increasing column
+    order as the dense ``Σ_j M[i, j] v[j]`` — a skipped term is an exact ±0, whose
+    addition leaves the sum unchanged, so for finite operands the result is
+    bit-identical to the dense product."""
+    for i in range(0, 6, 2):
+        out[i] = ((0.0 + M[i, 0] * v[0]) + M[i, 2] * v[2]) + M[i, 4] * v[4]
+        out[i + 1] = ((0.0 + M[i + 1, 1] * v[1]) + M[i + 1, 3] * v[3]) + M[i + 1, 5] * v[5]
+
+
+@numba.njit(cache=True, inline="always")
+def matvec_dense(M, v, out):
+    """``out = M v`` (6,), ``Σ_j M[i, j] v[j]`` summed from 0 in increasing j."""
+    for i in range(6):
+        acc = 0.0
+        for j in range(6):
+            acc += M[i, j] * v[j]
+        out[i] = acc
+
+
+@numba.njit(cache=True, inline="always")
+def hydrostatic_force(F_exc, row, Chs, x, x_ref, blocks, f):
+    """``f = F_exc[row] − C (x − x_ref)`` (6,), N and N·m, subtracting the terms in
+    increasing column order; ``blocks`` (:func:`is_block_pattern` of ``C``, decided
+    once per run) skips the structural zeros (bit-identical for finite operands, see
+    :func:`matvec_blocks`)."""
+    if blocks:
+        for i in range(0, 6, 2):
+            f[i] = ((F_exc[row, i] - Chs[i, 0] * (x[0] - x_ref[0])) - Chs[i, 2] * (x[2] - x_ref[2])) \
+                - Chs[i, 4] * (x[4] - x_ref[4])
+            f[i + 1] = ((F_exc[row, i + 1] - Chs[i + 1, 1] * (x[1] - x_ref[1])) - Chs[i + 1, 3] * (x[3] - x_ref[3])) \
+                - Chs[i + 1, 5] * (x[5] - x_ref[5])
+    else:
+        for i in range(6):
+            acc = F_exc[row, i]
+            for j in range(6):
+                acc -= Chs[i, j] * (x[j] - x_ref[j])
+            f[i] = acc
+
+
+@numba.njit(cache=True, inline="always")
+def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope, broken,
                          f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg,
                          R, Tm, tens, reac, f):
-    """:func:`mechanical_force` with the line constants of
+    """The integrator's form of :func:`mechanical_force`: **adds** the lines and fenders
+    to ``f``, which holds ``F_exc[row] − C (x − x_ref)`` from :func:`hydrostatic_force`
+    (the generated kernel calls both; same arithmetic as :func:`mechanical_force`, so the
+    same result to the last bit), with the line constants of
     :func:`mooredsim.mooring.lines.line_tables` and the fender curve slopes
-    (:func:`mooredsim.mooring.lines.curve_slopes`) precomputed (the integrator's form;
-    same arithmetic, so the same result to the last bit)."""
+    (:func:`mooredsim.mooring.lines.curve_slopes`) precomputed.
+
+    The excitation and the stiffness are not arguments here: CPython compiles a call
+    with more than 30 positional arguments as ``f(*args)`` (its stack-use guideline),
+    which numba cannot inline ("Calling a closure with *args is unsupported"); the
+    generated ``total_force_pre`` stays at 27.
+    """
     rotation_matrices(x[3], x[4], x[5], R, Tm)
-    for i in range(6):
-        acc = F_exc[row, i]
-        for j in range(6):
-            acc -= Chs[i, j] * (x[j] - x_ref[j])
-        f[i] = acc
     lx, ly, lz, lmx, lmy, lmz = lines_sum_pre(x, R, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                                               broken, tens)
     fx, fy, fz, fmx, fmy, fmz = fenders_sum_pre(x, v, R, Tm, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu,
@@ -261,13 +319,42 @@ def memory_state_space(z, v, A, B, C, D, order, rad, infl, off, mu, dz):
         mu[infl[k]] += acc
 
 
+@numba.njit(cache=True)
+def pack_modes(cf, rad, seg):
+    """Per-run work arrays of :func:`memory_modes_step` from the modes of
+    :func:`mooredsim.solver.radiation.verlet_modes` (``vm_cf`` (n_m, 4) rows
+    ``p q c̃1 c̃2``, ``vm_rad`` (n_m,), ``vm_seg`` (6, 2)): ``(w, rad_u, seg_u)`` with
+    ``w`` (6 n_m,) one contiguous row ``p q c̃1 c̃2 s₁ s₂`` per mode, the states zero
+    (the run starts at rest), and the indices as unsigned integers.
+
+    Measured (47 study-case modes, 55,500 steps, one core): 8.5 → 6.0 ms against the
+    separate coefficient (n_m, 4) and state (2 n_m,) arrays with signed indices —
+    the flat row needs no stride multiplication, and unsigned indices spare numba's
+    negative-index (wrap-around) fix-up on every access.
+    """
+    n = cf.shape[0]
+    w = np.zeros(6 * n)
+    rad_u = np.empty(n, np.uint64)
+    for b in range(n):
+        w[6 * b] = cf[b, 0]
+        w[6 * b + 1] = cf[b, 1]
+        w[6 * b + 2] = cf[b, 2]
+        w[6 * b + 3] = cf[b, 3]
+        rad_u[b] = rad[b]
+    seg_u = np.empty((6, 2), np.uint64)
+    for i in range(6):
+        seg_u[i, 0] = seg[i, 0]
+        seg_u[i, 1] = seg[i, 1]
+    return w, rad_u, seg_u
+
+
 @numba.njit(cache=True, inline="always")
-def memory_modes_step(s, u, cf, rad, seg, muz):
+def memory_modes_step(w, u, rad, seg, muz):
     """Advance the radiation modes of the verlet kernel over one step and set ``muz``
     (6,) to ``C s`` (N, N·m).
 
-    Shifted, normalised form of :func:`mooredsim.solver.radiation.verlet_modes`: per
-    mode (row ``b`` of ``cf`` = ``p q c̃1 c̃2``, states ``s[2b]``, ``s[2b+1]``)
+    Shifted, normalised form of :func:`mooredsim.solver.radiation.verlet_modes`, in the
+    packed layout of :func:`pack_modes`: per mode (``w[6b:6b+6]`` = ``p q c̃1 c̃2 s₁ s₂``)
     ``s ← [[p, q], [−q, p]] s + (u, 0)`` with ``u = q̇_n[rad[b]]`` (the accepted
     velocity) and ``muz[i] += c̃1 s₁ + c̃2 s₂`` over the modes ``seg[i, 0]:seg[i, 1]``
     acting on dof i.  This is the exact first-order-hold step of each mode between
@@ -278,16 +365,19 @@ def memory_modes_step(s, u, cf, rad, seg, muz):
     for i in range(6):
         acc = 0.0
         for b in range(seg[i, 0], seg[i, 1]):
+            o = 6 * b
             ua = u[rad[b]]
-            p = cf[b, 0]
-            q = cf[b, 1]
-            w1 = s[2 * b]
-            w2 = s[2 * b + 1]
+            p = w[o]
+            q = w[o + 1]
+            c1 = w[o + 2]
+            c2 = w[o + 3]
+            w1 = w[o + 4]
+            w2 = w[o + 5]
             n1 = p * w1 + q * w2 + ua
             n2 = p * w2 - q * w1
-            s[2 * b] = n1
-            s[2 * b + 1] = n2
-            acc += cf[b, 2] * n1 + cf[b, 3] * n2
+            w[o + 4] = n1
+            w[o + 5] = n2
+            acc += c1 * n1 + c2 * n2
         muz[i] = acc
 
 
@@ -321,6 +411,15 @@ def memory_feedthrough(v, H, muz, mu):
         for j in range(6):
             acc += H[i, j] * v[j]
         mu[i] = acc
+
+
+@numba.njit(cache=True, inline="always")
+def memory_feedthrough_blocks(v, H, muz, mu):
+    """:func:`memory_feedthrough` for ``H`` with the pattern of :func:`is_block_pattern`
+    (structural zeros skipped, same order; bit-identical for finite operands)."""
+    for i in range(0, 6, 2):
+        mu[i] = ((muz[i] + H[i, 0] * v[0]) + H[i, 2] * v[2]) + H[i, 4] * v[4]
+        mu[i + 1] = ((muz[i + 1] + H[i + 1, 1] * v[1]) + H[i + 1, 3] * v[3]) + H[i + 1, 5] * v[5]
 
 
 @numba.njit(cache=True)
