@@ -59,14 +59,19 @@ berth:
 
 hydro:
   mesh:
-    panels_length: 60        # panels along the hull (half hull, symmetric mesh)
+    panels_length: 50        # panels along the hull (half hull, symmetric mesh)
     panels_girth: 12         # panels around the half girth
     lid_depth_m: 0.7         # lid below the waterline for irregular-frequency removal
+    spacing: graded          # clustered toward bilge, waterline and ends (docs/hydro.md)
+    lid_panels_length: 25    # lid stations (the lid only suppresses irregular frequencies)
+    lid_panels_width: 4      # lid panels across the half lid
   omega_min_rad_s: 0.04
   omega_max_rad_s: 3.0
   n_omega: 75
   wave_direction_step_deg: 15.0
   sea_level_m: 1.5           # mean sea level above LWL used for the water depth
+  lid_omega_fraction: 0.95   # lid only from 0.95 x the first irregular frequency (1.28 rad/s here)
+  deep_water_kh: null        # finite depth everywhere (k h >= 6 still changes heave A by 7 %: docs/hydro.md)
   quay_wall:
     enabled: false           # open water: the pier is discontinuous (Section 2.3.1)
     gap_m: 2.0

@@ -11,8 +11,12 @@ hydro:                          # coarse hull mesh, fewer frequencies and direct
   mesh:                         # (= mooredsim.hydro.config.COARSE, the hydro stage's test grid)
     panels_length: 24
     panels_girth: 5
+    spacing: uniform
+    lid_panels_length: null
+    lid_panels_width: null
   n_omega: 40
   wave_direction_step_deg: 30.0
+  lid_omega_fraction: 0.0
 
 simulation:
   duration_s: 600.0             # 10-min records instead of 3 h

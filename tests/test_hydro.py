@@ -289,3 +289,106 @@ def test_quay_wall_doubles_long_wave_heave_excitation(cfg):
     b_open = float(opn["radiation_damping"].sel(radiating_dof="Sway", influenced_dof="Sway"))
     b_wall = float(wall["radiation_damping"].sel(radiating_dof="Sway", influenced_dof="Sway"))
     assert b_wall < 0.3 * b_open
+
+
+def test_graded_spacing_resolves_the_bilge_better_than_uniform(cfg):
+    """Graded girth spacing (2 of 5 panels on the bilge arc) loses less displacement to the
+    inscribed bilge chords than uniform spacing with the same panel count: reference the
+    hull form's exact volume (section areas integrated, ``HullForm.volume``).  Measured
+    deficits: graded < uniform, both < 3 %."""
+    import capytaine as cpt
+
+    from mooredsim.hydro.hull import girth_counts, half_hull_arrays, solve_hull_form, _orient_outward
+
+    s = cfg["ship"]
+    form = solve_hull_form(s["hull"], s["lpp_m"], s["beam_m"], s["draught_m"])
+    assert sum(girth_counts(form, 5)) == 5 and girth_counts(form, 5)[1] >= 2
+    exact = form.volume()
+    deficit = {}
+    for spacing in ("uniform", "graded"):
+        v, f = half_hull_arrays(form, 24, 5, spacing)
+        f = _orient_outward(v, f)
+        mesh = cpt.ReflectionSymmetricMesh(half=cpt.Mesh(v, f, auto_check=False), plane="xOz")
+        vol = cpt.FloatingBody(mesh=mesh, dofs=cpt.rigid_body_dofs()).disp_volume
+        deficit[spacing] = (exact - vol) / exact
+    assert 0 < deficit["graded"] < deficit["uniform"] < 0.03, deficit
+    with pytest.raises(ValueError, match="panels_girth"):
+        girth_counts(form, 3)
+
+
+def test_sweep_regimes_equal_separate_runs(cfg):
+    """Split sweep (no lid below omega_lid, deep water where k h ≥ deep_water_kh): each
+    frequency equals a run of the matching body and Green function alone (rtol 1e-9), and
+    the coordinates say which was used.  Coarse hull, 3 frequencies, radiation only."""
+    from mooredsim.hydro.hull import build_ship_body
+    from mooredsim.hydro.sweep import finite_depth_wavenumber, solve_sweep
+
+    c = coarse_config(cfg)
+    sb = build_ship_body(c["ship"], c["hydro"], c["constants"])
+    dofs = ["Heave", "Pitch"]
+    body, nolid = sb.body.with_only_dofs(dofs), sb.body_no_lid.with_only_dofs(dofs)
+    om = np.array([0.5, 0.9, 1.3])
+    h = 22.9
+    kh = finite_depth_wavenumber(om, h, 9.81) * h
+    assert kh[1] < 3.5 < kh[2]
+    kw = dict(rho=1025.0, g=9.81, kochin=False, diffraction=False)
+    split = solve_sweep(body, om, [0.0], water_depth=h, body_no_lid=nolid, omega_lid=0.7, deep_water_kh=3.5, **kw)
+    np.testing.assert_array_equal(split["green_water_depth"].values, [h, h, np.inf])
+    low = solve_sweep(nolid, om[:1], [0.0], water_depth=h, **kw)
+    mid = solve_sweep(body, om[1:2], [0.0], water_depth=h, **kw)
+    high = solve_sweep(body, om[2:], [0.0], water_depth=np.inf, **kw)
+    for i, ref in enumerate((low, mid, high)):
+        for v in ("added_mass", "radiation_damping"):
+            np.testing.assert_allclose(split[v].isel(omega=i).values, ref[v].isel(omega=0).values, rtol=1e-9)
+    # the lid matters at 0.9 rad/s on this mesh: the split really switched bodies
+    assert not np.allclose(mid["added_mass"].values, solve_sweep(nolid, om[1:2], [0.0], water_depth=h, **kw)
+                           ["added_mass"].values, rtol=1e-4)
+    # finite-depth dispersion: ω² = g k tanh(kh)
+    k = finite_depth_wavenumber(om, h, 9.81)
+    np.testing.assert_allclose(9.81 * k * np.tanh(k * h), om ** 2, rtol=1e-12)
+
+
+@pytest.mark.slow
+def test_default_lid_threshold_lies_below_the_first_irregular_frequency(cfg):
+    """Default mesh, no lid, heave and pitch, ω = 1.20–1.64 rad/s: the spike check's first
+    spike lies above the lid threshold (0.95 × the box estimate of the first irregular
+    frequency, John 1950), and the sweep as configured (lid from the threshold) has no
+    spike up to the mesh limit.  Measured: first spike 1.34 rad/s, threshold 1.284 rad/s."""
+    from mooredsim.hydro.checks import _spikes
+    from mooredsim.hydro.database import sweep_options
+    from mooredsim.hydro.hull import build_ship_body
+    from mooredsim.hydro.sweep import solve_sweep
+
+    sb = build_ship_body(cfg["ship"], cfg["hydro"], cfg["constants"])
+    omega_lid, _ = sweep_options(cfg["hydro"], sb, 9.81)
+    om = np.arange(1.20, sb.omega_mesh_limit, 0.02)
+    dofs = ["Heave", "Pitch"]
+    kw = dict(rho=1025.0, g=9.81, kochin=False, diffraction=False)
+    bare = solve_sweep(sb.body_no_lid.with_only_dofs(dofs), om, [0.0], water_depth=22.9, **kw)
+    split = solve_sweep(sb.body.with_only_dofs(dofs), om, [0.0], water_depth=22.9,
+                        body_no_lid=sb.body_no_lid.with_only_dofs(dofs), omega_lid=omega_lid, **kw)
+    first, n_split = np.inf, 0
+    for d in dofs:
+        for v in ("added_mass", "radiation_damping"):
+            sp = _spikes(om, bare[v].sel(radiating_dof=d, influenced_dof=d).values.ravel())
+            if len(sp):
+                first = min(first, om[sp].min())
+            n_split += len(_spikes(om, split[v].sel(radiating_dof=d, influenced_dof=d).values.ravel()))
+    assert np.isfinite(first) and first > omega_lid, (first, omega_lid)
+    assert n_split == 0
+
+
+@pytest.mark.slow
+def test_default_mesh_within_2_percent_of_a_finer_mesh(cfg):
+    """The issue's convergence target: diagonal added mass and damping of sway, heave, roll
+    and pitch of the default mesh within 2 % (of each coefficient's largest value over the
+    band) of the 90 × 18 graded mesh at T = 5, 7, 10, 14, 20 s (docs/hydro.md table)."""
+    from mooredsim.hydro.convergence import radiation_at_periods, relative_differences
+
+    m = cfg["hydro"]["mesh"]
+    periods = (5.0, 7.0, 10.0, 14.0, 20.0)
+    base = radiation_at_periods(cfg, int(m["panels_length"]), int(m["panels_girth"]), periods)
+    fine = radiation_at_periods(cfg, 90, 18, periods)
+    diffs = relative_differences(base, fine)
+    assert fine["n_panels"] > 2 * base["n_panels"]
+    assert max(max(v) for v in diffs.values()) < 0.02, diffs

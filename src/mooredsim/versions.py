@@ -6,7 +6,7 @@ strings reruns exactly the jobs whose results it changes.  Bump a version when a
 change alters numbers (physics, numerics, defaults); do not bump it for refactors.
 """
 
-HYDRO = "1"  # hull mesh, Capytaine sweep, retardation functions, state-space fits
+HYDRO = "2"  # hull mesh, Capytaine sweep, retardation functions, state-space fits
 FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
 SOLVER = "3"  # Cummins integrator (verlet default since 3), lines, fenders, effects
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics

@@ -113,11 +113,16 @@ properties:
           panels_length: {type: integer, minimum: 4, default: 60}
           panels_girth: {type: integer, minimum: 2, default: 12}
           lid_depth_m: {$ref: "#/$defs/nonneg", default: 0.7}
+          spacing: {enum: [graded, uniform], default: uniform}
+          lid_panels_length: {type: [integer, "null"], minimum: 2, default: null}
+          lid_panels_width: {type: [integer, "null"], minimum: 1, default: null}
       omega_min_rad_s: {$ref: "#/$defs/pos"}
       omega_max_rad_s: {$ref: "#/$defs/pos"}
       n_omega: {type: integer, minimum: 2}
       wave_direction_step_deg: {type: number, exclusiveMinimum: 0, maximum: 180}
       sea_level_m: {type: number, default: 1.5}
+      lid_omega_fraction: {type: number, minimum: 0, maximum: 1, default: 0.0}
+      deep_water_kh: {type: [number, "null"], exclusiveMinimum: 0, default: null}
       quay_wall:
         type: object
         additionalProperties: false

@@ -20,7 +20,8 @@ from mooredsim.hydro.checks import UNITS, check_database, raise_on_errors
 from mooredsim.hydro.hull import build_ship_body
 from mooredsim.hydro.retardation import kernel_consistency, retardation_kernel
 from mooredsim.hydro.statespace import fit_coupling, symmetric_couplings
-from mooredsim.hydro.sweep import solve_infinite_frequency, solve_sweep
+from mooredsim.hydro.sweep import (finite_depth_wavenumber, first_irregular_frequency, solve_infinite_frequency,
+                                   solve_sweep)
 
 LOG = logging.getLogger("mooredsim.hydro.database")
 
@@ -48,18 +49,28 @@ def _zero_asymmetric(a: np.ndarray, axes: tuple[int, int]) -> np.ndarray:
 
 
 def _mean_drift(ds_cpt: xr.Dataset, rao: xr.DataArray, log) -> np.ndarray:
-    """Far-field mean drift (Maruo 1960; Capytaine ``far_field_mean_drift_force``), (omega, beta, 6)."""
+    """Far-field mean drift (Maruo 1960; Capytaine ``far_field_mean_drift_force``), (omega, beta, 6).
+
+    Frequencies solved with the infinite-depth Green function (coordinate
+    ``green_water_depth`` = ∞) use the deep-water form of the formula with their deep-water
+    wavenumber, the others the finite-depth form: each consistent with its Kochin functions.
+    """
     import capytaine as cpt
 
     betas = ds_cpt["wave_direction"].values
     out = np.zeros((ds_cpt.sizes["omega"], len(betas), 6))
-    for k, b in enumerate(betas):
-        sub = ds_cpt.sel(wave_direction=[b])
-        X = rao.sel(wave_direction=[b])
-        dr = cpt.post_pro.far_field_mean_drift_force(X, sub)
-        for n, dof in ((0, "drift_force_surge"), (1, "drift_force_sway"), (5, "drift_force_yaw")):
-            v = dr[dof].values[:, 0, 0]
-            out[:, k, n] = np.real(v)
+    depths = ds_cpt["green_water_depth"].values
+    for h in np.unique(depths):
+        idx = np.flatnonzero(depths == h)
+        grp = ds_cpt.isel(omega=idx).assign_coords(water_depth=float(h))
+        Xg = rao.isel(omega=idx)
+        for k, b in enumerate(betas):
+            sub = grp.sel(wave_direction=[b])
+            X = Xg.sel(wave_direction=[b])
+            dr = cpt.post_pro.far_field_mean_drift_force(X, sub)
+            for n, dof in ((0, "drift_force_surge"), (1, "drift_force_sway"), (5, "drift_force_yaw")):
+                v = dr[dof].values[:, 0, 0]
+                out[idx, k, n] = np.real(v)
     return out
 
 
@@ -102,13 +113,17 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     beta = np.deg2rad(np.arange(0.0, 360.0 - 1e-9, step))
     sb = build_ship_body(ship, hydro, const)
     quay = hydro.get("quay_wall", {}) or {}
+    omega_lid, deep_kh = 0.0, np.inf
     if quay.get("enabled"):
         from mooredsim.hydro.quay import solve_with_quay_wall
 
         ds_cpt, a_inf = solve_with_quay_wall(sb, omega, beta, water_depth=depth, rho=rho, g=g,
                                              gap_m=float(quay["gap_m"]), beam_m=float(ship["beam_m"]), log=log)
     else:
-        ds_cpt = solve_sweep(sb.body, omega, beta, water_depth=depth, rho=rho, g=g, kochin=True, log=log)
+        omega_lid, deep_kh = sweep_options(hydro, sb, g)
+        log.info("lid at omega >= %.3f rad/s; deep-water Green function at k h >= %g", omega_lid, deep_kh)
+        ds_cpt = solve_sweep(sb.body, omega, beta, water_depth=depth, rho=rho, g=g, kochin=True, log=log,
+                             body_no_lid=sb.body_no_lid, omega_lid=omega_lid, deep_water_kh=deep_kh)
         a_inf = solve_infinite_frequency(sb.body_no_lid, water_depth=depth, rho=rho, g=g)
     dofs = list(DOFS)
     K_hs = sb.body.compute_hydrostatic_stiffness(rho=rho, g=g).sel(influenced_dof=dofs, radiating_dof=dofs).values
@@ -143,6 +158,7 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
         for d in ("water_depth", "rho", "g"):
             if d in work.dims:
                 work = work.isel({d: 0})
+        work = work.assign_coords(rho=rho, g=g)
         rao = cpt.post_pro.rao(work)
         drift = _mean_drift(work, rao, log)
     coords = {
@@ -152,10 +168,9 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     ds = xr.Dataset(coords=coords)
     ds["omega"].attrs.update(long_name="angular frequency")
     ds["wave_direction"].attrs.update(long_name="wave propagation direction beta, anticlockwise from x")
-    if "wavenumber" in ds_cpt.coords:
-        k = ds_cpt["wavenumber"]
-        ds = ds.assign_coords(wavenumber=("omega", np.asarray(k.values, float).reshape(-1)[: len(omega)]))
-        ds["wavenumber"].attrs["units"] = "rad/m"
+    # the physical (finite-depth) wavenumber, also where the deep-water Green function was used
+    ds = ds.assign_coords(wavenumber=("omega", finite_depth_wavenumber(omega, depth, g)))
+    ds["wavenumber"].attrs["units"] = "rad/m"
     rd = ("omega", "radiating_dof", "influenced_dof")
     ds["added_mass"] = (rd, A)
     ds["radiation_damping"] = (rd, Bv)
@@ -172,7 +187,8 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
         n_panels=sb.n_panels, n_lid_panels=sb.n_lid_panels, mesh_hash=sb.mesh_hash,
         capytaine_version=cpt.__version__, quay_wall=int(bool(quay.get("enabled"))),
         quay_gap_m=float(quay.get("gap_m", np.nan)) if quay.get("enabled") else np.nan,
-        omega_mesh_limit=sb.omega_mesh_limit,
+        omega_mesh_limit=sb.omega_mesh_limit, omega_lid_min=float(omega_lid), deep_water_kh=float(deep_kh),
+        mesh_spacing=str(hydro["mesh"].get("spacing", "uniform")),
         conventions=CONVENTIONS, mesh_source=str(sb.info.get("mesh_source")),
     )
     for key in ("block_coefficient", "midship_coefficient_mesh", "hull_exponent"):
@@ -182,6 +198,28 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     ds.attrs["sweep_time_s"] = time.perf_counter() - t0
     log.info("panel-model sweep done in %.1f s", ds.attrs["sweep_time_s"])
     return ds
+
+
+def sweep_options(hydro: dict, sb, g: float) -> tuple[float, float]:
+    """(ω from which the lid is used, k h from which deep water is used) for the sweep.
+
+    ``hydro.lid_omega_fraction`` × the estimated first irregular frequency of the hull
+    (:func:`mooredsim.hydro.sweep.first_irregular_frequency` on the mesh's waterline
+    length, beam and draught; 0 = lid everywhere) and ``hydro.deep_water_kh`` (absent or
+    null: finite depth everywhere).
+    """
+    frac = float(hydro.get("lid_omega_fraction", 0.0))
+    if frac < 0:
+        raise ValueError(f"hydro.lid_omega_fraction must be >= 0, got {frac}")
+    v = np.asarray(sb.body_no_lid.mesh.merged().vertices if hasattr(sb.body_no_lid.mesh, "merged")
+                   else sb.body_no_lid.mesh.vertices)
+    length, beam, draught = np.ptp(v[:, 0]), np.ptp(v[:, 1]), -v[:, 2].min()
+    omega_lid = frac * first_irregular_frequency(length, beam, draught, g) if frac > 0 else 0.0
+    kh = hydro.get("deep_water_kh")
+    kh = np.inf if kh is None else float(kh)
+    if not kh > 0:
+        raise ValueError(f"hydro.deep_water_kh must be > 0 (or null for finite depth everywhere), got {kh}")
+    return omega_lid, kh
 
 
 def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = None) -> xr.Dataset:

@@ -137,11 +137,20 @@ def solve_hull_form(hull_cfg: dict, lpp: float, beam: float, draught: float) -> 
 def _section_contour(form: HullForm, x: float, s: np.ndarray):
     """Points (y, z) of the half-section at ``x`` at fractional girth ``s`` ∈ [0, 1] (keel → waterline)."""
     w, d, r = (float(v[0]) for v in form.stations(np.array([x])))
-    l1, l2, l3 = max(w - r, 0.0), np.pi * r / 2, max(d - r, 0.0)
-    total = l1 + l2 + l3
-    g = s * total
-    y = np.empty_like(s)
-    z = np.empty_like(s)
+    l1, l2, l3 = _segment_lengths(w, d, r)
+    return _girth_points(w, d, r, np.asarray(s, float) * (l1 + l2 + l3))
+
+
+def _segment_lengths(w: float, d: float, r: float):
+    """Girth lengths (m) of the flat bottom, the bilge arc and the vertical side of a half-section."""
+    return max(w - r, 0.0), np.pi * r / 2, max(d - r, 0.0)
+
+
+def _girth_points(w: float, d: float, r: float, g: np.ndarray):
+    """Points (y, z) at girth distance ``g`` (m) from the keel centre of the half-section (w, d, r)."""
+    l1, l2, _ = _segment_lengths(w, d, r)
+    y = np.empty_like(g)
+    z = np.empty_like(g)
     a = g <= l1
     y[a], z[a] = g[a], -d
     b = (g > l1) & (g <= l1 + l2)
@@ -153,6 +162,60 @@ def _section_contour(form: HullForm, x: float, s: np.ndarray):
     return y, z
 
 
+#: relative panel density on the bilge arc against the bottom and side (graded spacing)
+BILGE_DENSITY = 2.0
+#: end clustering of the graded station spacing: panel length at bow and stern is
+#: (1 − a) and amidships (1 + a) times the mean (in arc length of the end curves)
+END_CLUSTERING = 0.5
+
+
+def girth_counts(form: HullForm, panels_girth: int) -> tuple[int, int, int]:
+    """Panels on (bottom, bilge, side) of every section for the graded spacing.
+
+    Allocated by the midship girth lengths with the bilge weighted by
+    :data:`BILGE_DENSITY`; each segment gets at least one panel (at least two on the bilge).
+    """
+    w, d, r = (float(v[0]) for v in form.stations(np.array([0.0])))
+    lengths = np.array(_segment_lengths(w, d, r)) * np.array([1.0, BILGE_DENSITY, 1.0])
+    n_min = np.array([1, 2, 1])
+    if panels_girth < n_min.sum():
+        raise ValueError(f"hydro.mesh.panels_girth = {panels_girth}: the graded spacing needs at least "
+                         f"{n_min.sum()} (bottom 1, bilge 2, side 1)")
+    n = np.maximum(n_min, np.floor(panels_girth * lengths / lengths.sum()).astype(int))
+    while n.sum() < panels_girth:           # largest remainder first
+        n[np.argmax(panels_girth * lengths / lengths.sum() - n)] += 1
+    while n.sum() > panels_girth:
+        n[np.argmax(n - n_min)] -= 1
+    return int(n[0]), int(n[1]), int(n[2])
+
+
+def section_points(form: HullForm, x: float, panels_girth: int, spacing: str = "graded"):
+    """``panels_girth + 1`` points (y, z) of the half-section at ``x``, keel centre → waterline.
+
+    ``uniform``: equal girth arc lengths.  ``graded``: the girth split into bottom, bilge
+    and side (:func:`girth_counts`); on the bottom the points cluster toward the bilge
+    (``g = l₁ sin(πu/2)``), on the bilge arc they are equally spaced in angle, on the
+    side they cluster toward the bilge and the waterline (``(1 − cos πu)/2``, cosine
+    spacing).  Constant-panel BEM errors concentrate where the velocity varies fastest:
+    round the bilge for sway and roll, and at the waterline where the waves are made
+    (cosine spacing toward edges and the free surface as in the low-order panel
+    discretisations of the WAMIT User Manual, Lee & Newman).  Measured effect on this
+    hull: docs/hydro.md, "Mesh convergence".
+    """
+    if spacing == "uniform":
+        return _section_contour(form, x, np.linspace(0, 1, panels_girth + 1))
+    if spacing != "graded":
+        raise ValueError(f"hydro.mesh.spacing must be 'graded' or 'uniform', got {spacing!r}")
+    w, d, r = (float(v[0]) for v in form.stations(np.array([x])))
+    l1, l2, l3 = _segment_lengths(w, d, r)
+    n1, n2, n3 = girth_counts(form, panels_girth)
+    u1 = np.linspace(0, 1, n1 + 1)
+    u2 = np.linspace(0, 1, n2 + 1)[1:]
+    u3 = np.linspace(0, 1, n3 + 1)[1:]
+    g = np.concatenate([l1 * np.sin(0.5 * np.pi * u1), l1 + l2 * u2, l1 + l2 + l3 * 0.5 * (1 - np.cos(np.pi * u3))])
+    return _girth_points(w, d, r, g)
+
+
 def _grid_faces(n_i: int, n_j: int, offset: int = 0) -> np.ndarray:
     """Quad faces of a structured (n_i × n_j) vertex grid, row-major."""
     i, j = np.meshgrid(np.arange(n_i - 1), np.arange(n_j - 1), indexing="ij")
@@ -160,57 +223,69 @@ def _grid_faces(n_i: int, n_j: int, offset: int = 0) -> np.ndarray:
     return np.stack([v0, v0 + 1, v0 + n_j + 1, v0 + n_j], axis=-1).reshape(-1, 4)
 
 
-def _stations_x(form: HullForm, n: int) -> np.ndarray:
+def _stations_x(form: HullForm, n: int, spacing: str = "uniform") -> np.ndarray:
     """Station positions at equal arc length of the waterline and keel-line curves combined.
 
     The largest panel sets the shortest valid wave (Capytaine's ``minimal_computable_wavelength``);
     spacing by arc length of (x, w(x), d(x)) keeps panels small where the ends curve fast.
+    ``graded`` additionally maps the arc-length parameter u through
+    ``u − a sin(2πu)/(2π)`` (a = :data:`END_CLUSTERING`): panels (1 − a) × the mean at bow
+    and stern, where the pitch and yaw pressures act with the longest lever arm.
     """
     xf = np.linspace(-form.lpp / 2, form.lpp / 2, 20001)
     w, d, _ = form.stations(xf)
     ds = np.sqrt(np.diff(xf) ** 2 + np.diff(w) ** 2 + np.diff(d) ** 2)
     s = np.concatenate([[0.0], np.cumsum(ds)])
-    return np.interp(np.linspace(0, s[-1], n + 1), s, xf)
+    u = np.linspace(0, 1, n + 1)
+    if spacing == "graded":
+        u = u - END_CLUSTERING * np.sin(2 * np.pi * u) / (2 * np.pi)
+    elif spacing != "uniform":
+        raise ValueError(f"hydro.mesh.spacing must be 'graded' or 'uniform', got {spacing!r}")
+    return np.interp(u * s[-1], s, xf)
 
 
-def half_hull_arrays(form: HullForm, panels_length: int, panels_girth: int):
-    """Vertices and quad faces of the port half hull (including the transom), midship frame."""
-    xs = _stations_x(form, panels_length)
-    s = np.linspace(0, 1, panels_girth + 1)
+def half_hull_arrays(form: HullForm, panels_length: int, panels_girth: int, spacing: str = "uniform"):
+    """Vertices and quad faces of the port half hull (including the transom), midship frame.
+
+    ``spacing``: ``uniform`` or ``graded`` (:func:`section_points`, :func:`_stations_x`).
+    """
+    xs = _stations_x(form, panels_length, spacing)
     pts = []
     for x in xs:
-        y, z = _section_contour(form, x, s)
+        y, z = section_points(form, x, panels_girth, spacing)
         pts.append(np.column_stack([np.full_like(y, x), y, z]))
     verts = np.concatenate(pts)
-    faces = _grid_faces(len(xs), len(s))
+    faces = _grid_faces(len(xs), panels_girth + 1)
     # transom: the aft section contour swept to the centreline
     n_tr = max(2, panels_girth // 3)
-    y0, z0 = _section_contour(form, xs[0], s)
+    y0, z0 = section_points(form, xs[0], panels_girth, spacing)
     tr = []
     for k in range(n_tr + 1):
         f = k / n_tr
         tr.append(np.column_stack([np.full_like(y0, xs[0]), f * y0, z0]))
     tr = np.concatenate(tr)
-    tr_faces = _grid_faces(n_tr + 1, len(s), offset=len(verts))
+    tr_faces = _grid_faces(n_tr + 1, panels_girth + 1, offset=len(verts))
     verts = np.concatenate([verts, tr])
     faces = np.concatenate([faces, tr_faces])
     return verts, faces
 
 
-def half_lid_arrays(form: HullForm, panels_length: int, panels_girth: int, lid_depth: float):
+def half_lid_arrays(form: HullForm, panels_length: int, panels_girth: int, lid_depth: float,
+                    spacing: str = "uniform", panels_width: int | None = None):
     """Vertices and faces of the port half of a lid at ``z = −lid_depth`` fitted to the hull.
 
-    The lid spans the stations whose local draught exceeds ``lid_depth`` by 5 cm; across,
-    it reaches the hull's half-breadth at that depth (its edge touches the hull).
+    The lid spans the stations (``panels_length`` of them, spaced as the hull's) whose local
+    draught exceeds ``lid_depth`` by 5 cm; across, ``panels_width`` panels (default
+    ``panels_girth // 2``) reach the hull's half-breadth at that depth (its edge touches the hull).
     """
-    xs = _stations_x(form, panels_length)
+    xs = _stations_x(form, panels_length, spacing)
     _, d, _ = form.stations(xs)
     keep = d > lid_depth + 0.05
     xs = xs[keep]
     if len(xs) < 2:
         raise ValueError(f"hydro.mesh.lid_depth_m = {lid_depth} m is deeper than the hull almost everywhere")
     half = form.half_width_at(xs, -lid_depth)
-    n_y = max(2, panels_girth // 2)
+    n_y = max(2, panels_girth // 2) if panels_width is None else int(panels_width)
     f = np.linspace(0, 1, n_y + 1)
     verts = np.stack([
         np.repeat(xs, len(f)), (half[:, None] * f[None, :]).ravel(), np.full(len(xs) * len(f), -lid_depth)
@@ -296,8 +371,14 @@ def build_ship_body(ship: dict, hydro: dict, constants: dict) -> ShipBody:
         n_l, n_g = int(mesh_cfg["panels_length"]), int(mesh_cfg["panels_girth"])
         if n_l < 4 or n_g < 3:
             raise ValueError(f"hydro.mesh.panels_length ≥ 4 and panels_girth ≥ 3 required, got {n_l}, {n_g}")
-        hv, hf = half_hull_arrays(form, n_l, n_g)
-        lv, lf = half_lid_arrays(form, n_l, n_g, lid_depth)
+        spacing = str(mesh_cfg.get("spacing", "uniform"))
+        hv, hf = half_hull_arrays(form, n_l, n_g, spacing)
+        lid_l = int(mesh_cfg.get("lid_panels_length") or n_l)
+        lid_w = mesh_cfg.get("lid_panels_width")
+        if lid_l < 2 or (lid_w is not None and int(lid_w) < 1):
+            raise ValueError(f"hydro.mesh.lid_panels_length must be >= 2 and lid_panels_width >= 1, "
+                             f"got {lid_l}, {lid_w}")
+        lv, lf = half_lid_arrays(form, lid_l, n_g, lid_depth, spacing, None if lid_w is None else int(lid_w))
         hf = _orient_outward(hv, hf)
         symmetric = True
         mesh_verts, mesh_faces = hv, hf
@@ -335,8 +416,9 @@ def build_ship_body(ship: dict, hydro: dict, constants: dict) -> ShipBody:
                                    center_of_mass=cog, mass=mass, name="ship")
     n_panels = int(hull_mesh.nb_faces)
     n_lid = int(lid_mesh.nb_faces) if lid_mesh is not None else 0
-    # Capytaine's criterion: wavelength ≥ 8 × the largest panel radius; deep-water dispersion
-    lam_min = float(body.minimal_computable_wavelength)
+    # Capytaine's criterion: wavelength ≥ 8 × the largest panel radius of the hull (the lid's
+    # panels only suppress the irregular frequencies); deep-water dispersion
+    lam_min = float(body_no_lid.minimal_computable_wavelength)
     g = float(constants.get("g_m_s2", 9.81))
     omega_limit = float(np.sqrt(2 * np.pi * g / lam_min))
     LOG.info("hull: %d panels + %d lid panels, displacement %.4g kg, KG %.3f m, GM %.3f m, BM %.3f m",

@@ -51,42 +51,138 @@ def check_omega(omega) -> np.ndarray:
     return omega
 
 
+def finite_depth_wavenumber(omega, depth: float, g: float) -> np.ndarray:
+    """Wavenumber k (rad/m) of ω² = g k tanh(k h) (Newton; deep water ω²/g when h = ∞)."""
+    omega = np.asarray(omega, dtype=float)
+    k = omega ** 2 / g
+    if not np.isfinite(depth):
+        return k
+    k = np.maximum(k, omega / np.sqrt(g * depth))
+    for _ in range(60):
+        th = np.tanh(k * depth)
+        f = g * k * th - omega ** 2
+        df = g * th + g * k * depth * (1 - th ** 2)
+        step = f / df
+        k = k - step
+        if np.all(np.abs(step) <= 1e-13 * k):
+            break
+    return k
+
+
+def first_irregular_frequency(length: float, beam: float, draught: float, g: float) -> float:
+    """Estimate (rad/s) of the lowest irregular frequency of a hull of waterplane L × B and draught T.
+
+    The irregular frequencies of the free-surface BEM are the eigenfrequencies of the
+    interior Dirichlet problem of the body (John 1950, Comm. Pure Appl. Math. 3; Ohmatsu
+    1975, Papers Ship Res. Inst. 48).  For a rectangular box the lowest mode is
+    sin(πx/L) sin(πy/B) sinh(k(z + T)) with k = π √(1/L² + 1/B²) and ω² = g k coth(k T).
+    The fine ends of a ship shorten its waterplane, which raises this frequency: the box
+    value is a lower bound.  Coarse hull of docs/hydro.md: 1.36 rad/s estimated, first
+    spike measured at 1.35 rad/s.
+    """
+    k = np.pi * np.sqrt(1.0 / length ** 2 + 1.0 / beam ** 2)
+    return float(np.sqrt(g * k / np.tanh(k * draught)))
+
+
+def frequency_regimes(omega, *, water_depth: float, g: float, omega_lid: float = 0.0,
+                      deep_water_kh: float = np.inf) -> list[dict]:
+    """Split ``omega`` into runs of equal Green function (finite / infinite depth) and lid use.
+
+    The lid is used at ω ≥ ``omega_lid``; the infinite-depth Green function where the
+    finite-depth wavenumber gives k h ≥ ``deep_water_kh``.  Returns a list of dicts
+    ``{"omega", "lid", "depth"}`` in ascending ω (``depth`` = ∞ for deep water).
+    """
+    omega = check_omega(omega)
+    k = finite_depth_wavenumber(omega, water_depth, g)
+    deep = (k * water_depth >= deep_water_kh) if np.isfinite(water_depth) else np.ones(len(omega), bool)
+    lid = omega >= omega_lid
+    out = []
+    for i, w in enumerate(omega):
+        key = (bool(lid[i]), float(np.inf) if deep[i] else float(water_depth))
+        if out and (out[-1]["lid"], out[-1]["depth"]) == key:
+            out[-1]["omega"].append(float(w))
+        else:
+            out.append({"omega": [float(w)], "lid": key[0], "depth": key[1]})
+    for r in out:
+        r["omega"] = np.asarray(r["omega"])
+    return out
+
+
+def _squeeze_part(part: xr.Dataset, depth: float) -> xr.Dataset:
+    """One Capytaine dataset without its size-1 water_depth / rho / g dims; coords per omega."""
+    for d in ("water_depth", "rho", "g", "forward_speed"):
+        if d in part.dims:
+            part = part.isel({d: 0})
+        if d in part.coords:
+            part = part.drop_vars(d)
+    om = part["omega"].values
+    k = np.asarray(part["wavenumber"].values, float).reshape(-1)[: len(om)] if "wavenumber" in part.coords else None
+    drop = [c for c in ("wavenumber", "wavelength", "period", "freq") if c in part.coords]
+    part = part.drop_vars(drop)
+    coords = {"green_water_depth": ("omega", np.full(len(om), depth))}
+    if k is not None:
+        coords["wavenumber"] = ("omega", k)
+    return part.assign_coords(coords)
+
+
 def solve_sweep(body, omega, wave_direction, *, water_depth: float, rho: float, g: float,
                 kochin: bool = True, chunk: int = 8, log: logging.Logger | None = None,
-                diffraction: bool = True) -> xr.Dataset:
+                diffraction: bool = True, body_no_lid=None, omega_lid: float = 0.0,
+                deep_water_kh: float = np.inf) -> xr.Dataset:
     """Radiation and diffraction of ``body`` over ``omega`` (rad/s) × ``wave_direction`` (rad).
 
-    Returns Capytaine's dataset (added_mass, radiation_damping, diffraction_force,
-    Froude_Krylov_force, excitation_force, and kochin / kochin_diffraction when
-    ``kochin``).  Raises ``RuntimeError`` naming the missing variable or the frequency
-    at which an output is NaN (a run that died or diverged).
+    ``body`` carries the lid; with ``body_no_lid`` the lid-free body is solved at
+    ω < ``omega_lid`` (below the irregular frequencies the lid only adds discretisation
+    error: measured in docs/hydro.md).  Where the finite-depth wavenumber gives
+    k h ≥ ``deep_water_kh`` the infinite-depth Green function is used (≈ 3× cheaper;
+    measured difference in docs/hydro.md); elsewhere the finite-depth one with the
+    fortran Prony decomposition.
+
+    Returns Capytaine's variables (added_mass, radiation_damping, diffraction_force,
+    Froude_Krylov_force, excitation_force, and kochin_radiation / kochin_diffraction when
+    ``kochin``) without the water_depth / rho / g dimensions, with coordinates
+    ``wavenumber`` (of the Green function used, rad/m) and ``green_water_depth``
+    (m, ∞ where deep water was used) along omega.  Raises ``RuntimeError`` naming the
+    missing variable or the frequency at which an output is NaN (a run that died or diverged).
     """
     import capytaine as cpt
 
     log = log or LOG
     omega = check_omega(omega)
     beta = np.asarray(wave_direction, dtype=float)
-    solver = cpt.BEMSolver(green_function=cpt.Delhommeau(finite_depth_prony_decomposition_method="fortran"))
+    if body_no_lid is None:
+        omega_lid = 0.0
+    regimes = frequency_regimes(omega, water_depth=water_depth, g=g, omega_lid=omega_lid, deep_water_kh=deep_water_kh)
+    solvers = {
+        "finite": cpt.BEMSolver(green_function=cpt.Delhommeau(finite_depth_prony_decomposition_method="fortran")),
+        "deep": cpt.BEMSolver(green_function=cpt.Delhommeau()),
+    }
     parts = []
     prog = Progress(len(omega), "capytaine sweep (frequencies)", log)
     t0 = time.perf_counter()
-    for i0 in range(0, len(omega), chunk):
-        om = omega[i0:i0 + chunk]
-        coords = {
-            "omega": om,
-            "radiating_dof": list(body.dofs),
-            "water_depth": [float(water_depth)],
-            "rho": [float(rho)],
-            "g": [float(g)],
-        }
-        if diffraction:
-            coords["wave_direction"] = beta
-        if kochin:
-            coords["theta"] = kochin_theta()
-        part = solver.fill_dataset(xr.Dataset(coords=coords), body, progress_bar=False, _check_wavelength=False)
-        parts.append(part)
-        prog.step(len(om))
-    ds = xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override")
+    for reg in regimes:
+        b = body if reg["lid"] else body_no_lid
+        solver = solvers["deep" if not np.isfinite(reg["depth"]) else "finite"]
+        log.info("omega %.3f-%.3f rad/s: %s, %s", reg["omega"][0], reg["omega"][-1],
+                 "lid" if reg["lid"] else "no lid", "deep water" if not np.isfinite(reg["depth"]) else
+                 f"finite depth {reg['depth']:g} m")
+        for i0 in range(0, len(reg["omega"]), chunk):
+            om = reg["omega"][i0:i0 + chunk]
+            coords = {
+                "omega": om,
+                "radiating_dof": list(b.dofs),
+                "water_depth": [float(reg["depth"])],
+                "rho": [float(rho)],
+                "g": [float(g)],
+            }
+            if diffraction:
+                coords["wave_direction"] = beta
+            if kochin:
+                coords["theta"] = kochin_theta()
+            part = solver.fill_dataset(xr.Dataset(coords=coords), b, progress_bar=False, _check_wavelength=False)
+            parts.append(_squeeze_part(part, reg["depth"]))
+            prog.step(len(om))
+    ds = xr.concat(parts, dim="omega", data_vars="minimal", coords="minimal", compat="override", join="outer")
     log.info("sweep of %d frequencies × %d directions: %.1f s", len(omega), len(beta), time.perf_counter() - t0)
     need = REQUIRED if diffraction else REQUIRED[:2]
     for name in need:
@@ -96,7 +192,7 @@ def solve_sweep(body, omega, wave_direction, *, water_depth: float, rho: float, 
         nan = ~np.isfinite(v.values)
         if nan.any():
             idx = np.argwhere(nan)[0]
-            om_bad = float(v["omega"].values[idx[list(v.dims).index("omega")]])
+            om_bad = float(v["omega"].values[idx[list(v.dims).index("omega")]]) if "omega" in v.dims else float(omega[0])
             raise RuntimeError(f"Capytaine output {name!r} is NaN at omega = {om_bad:.4f} rad/s")
     return ds
 
