@@ -113,3 +113,18 @@ def test_record_layout_and_file_table_degrees():
     np.testing.assert_allclose(table["surge_m"], 1.5)
     with pytest.raises(ValueError, match="shape"):
         make_record(np.zeros((8, 5)), t)
+
+
+def test_importing_the_campaign_package_loads_neither_scipy_signal_nor_stats():
+    """scipy.signal (with the scipy.stats it imports, ~0.9 s CPU per process) is imported
+    where a filter is designed or applied, not when the campaign package or the catalog
+    job's modules load (a catalog job without a high-pass never needs it).  Checked in a
+    fresh interpreter (sys.modules), no tolerance."""
+    import subprocess
+    import sys
+
+    code = ("import sys, mooredsim.campaign, mooredsim.campaign.chain, mooredsim.catalog.jobs, "
+            "mooredsim.catalog.forcing, mooredsim.analysis.skill, mooredsim.mooring.layout; "
+            "print(sorted(m for m in ('scipy.signal', 'scipy.stats') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]", out.stdout

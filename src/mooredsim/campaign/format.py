@@ -37,7 +37,6 @@ import numpy as np
 import pandas as pd
 import xarray as xr
 import yaml
-from scipy import signal
 
 from mooredsim.conventions import (
     CHANNEL_FILE_COLUMNS,
@@ -270,6 +269,8 @@ def antialias_fir(up: int, down: int, fs_in: float, *, attenuation_db: float = 8
     nyq_small = 0.5 * min(fs_in, fs_in * up / down)
     f_pass, f_stop = 0.5 * nyq_small, 0.8 * nyq_small
     width = (f_stop - f_pass) / (0.5 * fs_mid)  # relative to the Nyquist of fs_mid
+    from scipy import signal  # lazy: ~0.9 s CPU with scipy.stats, not needed to read a record
+
     numtaps, beta = signal.kaiserord(attenuation_db, width)
     numtaps |= 1  # odd: zero group delay once resample_poly centres it
     h = signal.firwin(numtaps, 0.5 * (f_pass + f_stop), window=("kaiser", beta), fs=fs_mid)
@@ -291,6 +292,8 @@ def resample_uniform(x: np.ndarray, fs_in: float, fs_out: float, *, axis: int = 
     if not np.all(np.isfinite(x)):
         raise ValueError("resample_uniform needs finite samples: interpolate or split gaps first")
     h = antialias_fir(up, down, fs_in)
+    from scipy import signal
+
     return signal.resample_poly(x, up, down, axis=axis, window=h, padtype="line")
 
 

@@ -77,7 +77,6 @@ import copy
 
 import numpy as np
 import xarray as xr
-from scipy import signal
 
 from mooredsim.campaign.format import check_record, make_record, resample_uniform
 from mooredsim.conventions import CHANNEL_NAMES, DOFS, rotation_matrix
@@ -259,6 +258,8 @@ def highpass_sos(order: int, corner_period_s: float, fs: float) -> np.ndarray:
     fc = 1.0 / corner_period_s
     if fc >= 0.5 * fs:
         raise ValueError(f"high-pass corner {fc:g} Hz is not below the Nyquist frequency {0.5 * fs:g} Hz")
+    from scipy import signal  # lazy: ~0.9 s CPU with scipy.stats, only for a high-pass
+
     return signal.butter(order, fc, btype="highpass", fs=fs, output="sos")
 
 
@@ -308,6 +309,8 @@ def sensor_transfer(record: xr.DataArray, sensor_cfg: dict | None = None, *,
             hi[i] += rng.normal(0.0, s * np.sqrt(0.5 * fs), n)
     hp = cfg["highpass"]
     if hp and hp.get("channels"):
+        from scipy import signal
+
         sos = highpass_sos(int(hp.get("order", 2)), float(hp.get("corner_period_s", 25.0)), fs)
         zi0 = signal.sosfilt_zi(sos)
         for ch in hp["channels"]:
