@@ -194,3 +194,25 @@ def test_systems_cached_over_hours_equal_fresh_builds(quick_cfg, plan):
                     assert a == b, (hour["hour_id"], cid, f.name)
     assert len(cache) == len(rows) * len({h["plan"] for h in hours})
     assert all(isinstance(s, layout.MooringSystem) for s in cache.values())
+
+
+def test_job_database_load_does_not_scan_the_xarray_backends(coarse_db, tmp_path, monkeypatch):
+    """A catalog job loads the database (load_database, checks included) without xarray
+    guessing the engine: guessing loads every installed backend's entry point (about
+    0.5 s CPU per job here).  The scan (xarray.backends.plugins.list_engines) is made to
+    fail; the load must still give the saved database back exactly."""
+    import xarray.backends.plugins as plugins
+
+    from mooredsim.hydro import load_database, save_database
+
+    path = tmp_path / "hydrodb.nc"
+    save_database(coarse_db, path)
+
+    def no_scan():
+        raise AssertionError("the xarray backend entry points were scanned (open_dataset without engine)")
+
+    monkeypatch.setattr(plugins, "list_engines", no_scan)
+    back = load_database(path)
+    assert set(back.data_vars) == set(coarse_db.data_vars)
+    for name in coarse_db.data_vars:
+        assert np.array_equal(back[name].values, coarse_db[name].values), name

@@ -322,8 +322,13 @@ def load_database(path, check: bool = True) -> xr.Dataset:
 
     With ``check`` the checks of :mod:`mooredsim.hydro.checks` run and errors raise
     :class:`mooredsim.hydro.checks.DatabaseError`.
+
+    The file is opened with the ``netcdf4`` engine (netCDF-4/HDF5 and netCDF-3 files):
+    without an engine xarray loads every installed backend's entry point to guess one,
+    which costs about 0.5 s CPU per process in this environment (a third-party backend
+    imports dask and s3fs) — once per catalog job.
     """
-    with xr.open_dataset(path) as f:
+    with xr.open_dataset(path, engine="netcdf4") as f:
         ds = f.load()
     if "complex" in ds.dims:
         for name in list(ds.data_vars):
