@@ -9,7 +9,9 @@ job).  Inside a job:
 
 - the hydrodynamic database is loaded once;
 - per hour, the mooring system of every configuration is built once
-  (:func:`mooredsim.mooring.layout.build_system` with the hour's plan and sea level);
+  (:func:`mooredsim.mooring.layout.build_system` with the hour's plan and sea level; an
+  hour whose plan an earlier hour had moves that system to its sea level,
+  :func:`mooredsim.mooring.layout.with_sea_level`, bit-identical);
 - per (hour, seed), the excitation is computed **once for the whole catalog** by the
   rule ``catalog_forcing`` (:mod:`mooredsim.catalog.forcing`) and read by every job
   (``forcing_files``), or — without stored files — computed once per job
