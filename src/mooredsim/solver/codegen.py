@@ -247,12 +247,19 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
     for i in range(6):
         vs[i] = v[i]
         muz[i] = 0.0
+    # intact lines, counted down as they break (instead of a scan at every step)
+    n_alive = 0
+    for i in range(nl):
+        if not broken[i]:
+            n_alive += 1
     for n in range(n_steps + 1):
         t = n * dt
         for i in range(6):
             out_x[n, i] = x[i]
+        if rad_mode == 1:
             # the predicted velocity stands for q̇_n in the convolution's j = 0 term
-            out_v[n, i] = vs[i]
+            for i in range(6):
+                out_v[n, i] = vs[i]
         while True:
 @@FORCE t x vs z a_s 12@@
             newly = False
@@ -261,6 +268,7 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                     broken[i] = True
                     broken_time[i] = t
                     newly = True
+                    n_alive -= 1
             if not newly:
                 break
         if n > 0:
@@ -273,13 +281,8 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
             out_T[n, i] = tens[i]
         for i in range(reac.shape[0]):
             out_R[n, i] = reac[i]
-        if nl > 0:
-            alive = False
-            for i in range(nl):
-                if not broken[i]:
-                    alive = True
-            if not alive:
-                return 3, n
+        if nl > 0 and n_alive == 0:
+            return 3, n
         if n == n_steps:
             return 0, n_steps
         ok = True

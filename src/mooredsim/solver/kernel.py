@@ -362,22 +362,31 @@ def memory_modes_step(w, u, rad, seg, muz):
     ``q̇_n`` first); the predicted velocity enters through the feed-through ``vm_H``
     (:func:`memory_feedthrough`).  11 floating-point operations per mode.
     """
+    # unsigned loop variables throughout (a ``range`` over them is typed signed, and
+    # numba then fixes up negative indices at every access): 5.7 → 5.4 ms in the
+    # micro-benchmark of :func:`pack_modes`
+    one = np.uint64(1)
+    six = np.uint64(6)
     for i in range(6):
         acc = 0.0
-        for b in range(seg[i, 0], seg[i, 1]):
-            o = 6 * b
+        b = seg[i, 0]
+        e = seg[i, 1]
+        o = six * b
+        while b < e:
             ua = u[rad[b]]
             p = w[o]
-            q = w[o + 1]
-            c1 = w[o + 2]
-            c2 = w[o + 3]
-            w1 = w[o + 4]
-            w2 = w[o + 5]
+            q = w[o + one]
+            c1 = w[o + np.uint64(2)]
+            c2 = w[o + np.uint64(3)]
+            w1 = w[o + np.uint64(4)]
+            w2 = w[o + np.uint64(5)]
             n1 = p * w1 + q * w2 + ua
             n2 = p * w2 - q * w1
-            w[o + 4] = n1
-            w[o + 5] = n2
+            w[o + np.uint64(4)] = n1
+            w[o + np.uint64(5)] = n2
             acc += c1 * n1 + c2 * n2
+            b += one
+            o += six
         muz[i] = acc
 
 
