@@ -389,3 +389,37 @@ def test_noise_floor_from_summaries_is_the_leave_one_seed_out_score():
         np.testing.assert_allclose(fl[f"{name}_mean"].values, vals.mean(axis=0), rtol=1e-14)
         np.testing.assert_allclose(fl[f"{name}_std"].values, vals.std(axis=0, ddof=1), rtol=1e-12)
     assert int(fl["n_comparisons"]) == 3
+
+
+def _numpy_masses(values, widths, nb):
+    """The numpy reference of histogram_masses (its implementation before the numba pass)."""
+    out = np.zeros((len(values), nb + 1))
+    for s, v in enumerate(values):
+        if v.size:
+            out[s] = np.bincount(np.minimum(np.floor(v / widths[s]).astype(np.int64), nb),
+                                 minlength=nb + 1) / v.size
+    return out
+
+
+def test_histogram_masses_equal_the_numpy_bincount_bit_for_bit():
+    """The numba bin counting gives exactly the masses of numpy floor/minimum/bincount
+    (reference: that expression; tolerance: none) on values of every kind of series,
+    exact bin edges, the overflow bin and empty series; a negative or NaN value raises
+    naming the series."""
+    rng = np.random.default_rng(7)
+    w = pdfs.series_widths(CFG)
+    vals = []
+    for s in range(27):
+        n = int(rng.integers(0, 3000)) if s != 5 else 0
+        v = rng.gamma(2.0, 20.0 * w[s], n)
+        v[: n // 10] = rng.integers(0, 120, n // 10) * w[s]  # exact edges, some beyond nb
+        vals.append(v)
+    got, counts = pdfs.histogram_masses(vals, w, 100)
+    ref = _numpy_masses(vals, w, 100)
+    assert np.array_equal(got, ref) and got.dtype == ref.dtype
+    assert list(counts) == [v.size for v in vals] and got[5].sum() == 0
+    assert got[:, 100].sum() > 0  # the overflow bin was exercised
+    for bad in (-1e-9, np.nan):
+        vals[3] = np.array([0.1, bad])
+        with pytest.raises(ValueError, match=pdfs.SERIES[3]):
+            pdfs.histogram_masses(vals, w, 100)

@@ -31,6 +31,7 @@ measured one with waves has BHA 0.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import xarray as xr
 
@@ -92,19 +93,43 @@ def histogram_masses(values: list[np.ndarray], widths: np.ndarray, nb: int):
     ``values[s]`` are the (non-negative) values of series ``s``; bin ``k < nb`` is
     ``[k w, (k + 1) w)``, bin ``nb`` is the overflow ``[nb w, ∞)``.  An empty series
     gives a row of zeros and count 0.
+
+    The bin counts come from one pass per series (:func:`_bin_counts`, numba), equal to
+    ``numpy.bincount(numpy.minimum(numpy.floor(v / w).astype(int64), nb))`` (tested),
+    and are divided by the series size as before.
     """
     out = np.zeros((len(values), nb + 1))
     counts = np.zeros(len(values), dtype=np.int64)
+    row = np.empty(nb + 1, dtype=np.int64)
     for s, v in enumerate(values):
         if v.size == 0:
             continue
-        idx = np.minimum(np.floor(v / widths[s]).astype(np.int64), nb)
-        if idx.min() < 0:
+        v = np.ascontiguousarray(v, dtype=np.float64)
+        if _bin_counts(v, float(widths[s]), int(nb), row) > 0:
             raise ValueError(f"series {SERIES[s]} has a negative value {v.min()!r}; "
                              "H_PP, A_ZP and T_ZZ are non-negative")
-        out[s] = np.bincount(idx, minlength=nb + 1) / v.size
+        out[s] = row / v.size
         counts[s] = v.size
     return out, counts
+
+
+@numba.njit(cache=True)
+def _bin_counts(v, w, nb, row):
+    """``row[k]`` = number of values of ``v`` in bin ``k`` = ``floor(v / w)`` capped at
+    ``nb`` (the overflow bin); returns the number of values below 0 or NaN (which the
+    numpy expression also rejects).  Writes ``row`` only; deterministic."""
+    for j in range(nb + 1):
+        row[j] = 0
+    bad = 0
+    for i in range(v.shape[0]):
+        b = np.floor(v[i] / w)
+        if not (b >= 0.0):
+            bad += 1
+        elif b >= nb:
+            row[nb] += 1
+        else:
+            row[int(b)] += 1
+    return bad
 
 
 def series_pdfs(waves: dict[str, list[np.ndarray]], analysis_cfg: dict) -> xr.Dataset:
