@@ -7,8 +7,11 @@ The solver core never names an effect.  For a list of :class:`StateEffect` objec
 * defines ``effects_force(t, x, v, p, off, out)`` calling them in order, each with its
   own slice ``p[off[i]:off[i+1]]`` of one flat float64 parameter array,
 * defines ``total_force`` (mechanics + effects; the equilibrium solver's entry),
-  ``total_force_pre`` (the same with the per-run line and fender constants precomputed,
-  :func:`mooredsim.mooring.lines.line_tables` / ``curve_slopes``) and ``integrate``
+  ``total_force_pre`` (lines, fenders and effects added to ``f``, which the step fills
+  first with ``kernel.hydrostatic_force``; the per-run line and fender constants
+  precomputed, :func:`mooredsim.mooring.lines.line_tables` / ``curve_slopes``; at most
+  30 arguments, since CPython turns longer calls into ``f(*args)``, which numba cannot
+  inline) and ``integrate``
   (computes those constants, allocates the work arrays and runs the RK4 loop, the
   template :data:`_TEMPLATE` below, with the right-hand side :data:`_STAGE` expanded in
   place at each stage), all ``@numba.njit(cache=True)``; the helpers are
