@@ -309,6 +309,20 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
     return 0, n_steps
 '''
 
+# The end of every force evaluation (both schemes): no memory for `radiation: none`,
+# memory force subtracted, acceleration (M + A∞)⁻¹ f into {a}.
+_ACCEL = """\
+else:
+    for i in range(6):
+        mu[i] = 0.0
+for i in range(6):
+    f[i] -= mu[i]
+if blocks:
+    matvec_blocks(Minv, f, {a})
+else:
+    matvec_dense(Minv, f, {a})
+"""
+
 # The force of one verlet step, expanded in place: acceleration into {a}.
 _FORCE = """\
 hydrostatic_force(F_exc, 2 * n, Chs, {x}, x_ref, blocks, f)
@@ -323,16 +337,7 @@ if rad_mode == 0:
 elif rad_mode == 1:
     memory_history(0, n, out_v, G, hist)
     memory_convolution(0, {v}, gs, hist, mu)
-else:
-    for i in range(6):
-        mu[i] = 0.0
-for i in range(6):
-    f[i] -= mu[i]
-if blocks:
-    matvec_blocks(Minv, f, {a})
-else:
-    matvec_dense(Minv, f, {a})
-"""
+""" + _ACCEL
 
 
 # One right-hand-side evaluation, expanded in place at each RK4 stage (no call, so no
@@ -350,16 +355,7 @@ elif rad_mode == 1:
     if s != 2:
         memory_history({c}, n, out_v, G, hist)
     memory_convolution({c}, {v}, gs, hist, mu)
-else:
-    for i in range(6):
-        mu[i] = 0.0
-for i in range(6):
-    f[i] -= mu[i]
-if blocks:
-    matvec_blocks(Minv, f, {a})
-else:
-    matvec_dense(Minv, f, {a})
-"""
+""" + _ACCEL
 
 
 def _expand_stages(src: str) -> str:
