@@ -13,4 +13,5 @@ diagnose_campaign(
     ledger=snakemake.params.ledger,
     summary_path=snakemake.output.summary,
     optimum_json=snakemake.input.get("optimum"),
+    workers=snakemake.threads,
 )

@@ -335,3 +335,38 @@ def test_diagnose_command_refuses_a_bad_config_naming_the_key(tmp_path, capsys):
                    "--campaign", str(tmp_path), "--out", str(tmp_path / "o")])
     assert rc == 2 and "dt_s" in capsys.readouterr().err
     assert add_effect.main is cli.add_effect_main  # the dispatcher's entry of `mooredsim add-effect`
+
+
+def test_worker_pool_gives_the_serial_numbers_bit_for_bit(setup):
+    """Part of issue 7 (diagnose_run on the cores it is given): the model runs of a
+    diagnosis sent to 2 worker processes (:func:`SG.worker_pool`) give the same
+    features as the serial path, exactly (np.array_equal, tolerance 0), with and
+    without the kept records, also for a copy of the setup with other seeds (how the
+    truth and the calibration call it).  Every diagnosis number goes through
+    simulate_features, so this is the whole parallel path.  Tiny case: 2 hours × 2
+    seeds, 10-min records."""
+    small = copy.copy(setup)
+    small.seeds = setup.seeds[:2]
+    small.cfg = copy.deepcopy(setup.cfg)
+    small.cfg["simulation"]["duration_s"] = 600.0
+    eff = {**setup.effects, "fender_coulomb_friction": {"mu": 0.5}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        rec1: dict = {}
+        f1 = SG.simulate_features(small, eff, setup.sensor_cfg, records=rec1)
+        with SG.worker_pool(small, 2) as ex:
+            assert ex is not None
+            rec2: dict = {}
+            f2 = SG.simulate_features(small, eff, setup.sensor_cfg, records=rec2)
+            other = copy.copy(small)  # a copy sharing the database (other seeds) uses the pool too
+            other.seeds = [TRUTH_SEED]
+            f3 = SG.simulate_features(other, eff, setup.sensor_cfg)
+        f4 = SG.simulate_features(other, eff, setup.sensor_cfg)
+    assert f1.dims == f2.dims and list(f1["feature"].values) == list(f2["feature"].values)
+    assert np.array_equal(f1.values, f2.values, equal_nan=True)
+    assert np.array_equal(f3.values, f4.values, equal_nan=True)
+    assert sorted(rec1) == sorted(rec2)
+    for h in rec1:
+        assert sorted(rec1[h]) == sorted(rec2[h])
+        for s in rec1[h]:
+            assert np.array_equal(rec1[h][s].values, rec2[h][s].values, equal_nan=True)

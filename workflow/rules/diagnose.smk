@@ -50,7 +50,9 @@ rule diagnose_run:
         ledger=res("diagnosis_history", "ledger.csv"),
         version=(f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-campaign{VERSIONS.CAMPAIGN}"
                  f"-diagnosis{VERSIONS.DIAGNOSIS}"),
-    threads: 1
+    # the model runs go to `threads` worker processes (bounded by --cores); the numbers
+    # do not depend on it (mooredsim.diagnosis.signatures.worker_pool)
+    threads: 2
     resources:
         mem_mb=2000,
         runtime=120,

@@ -32,6 +32,8 @@ def _diagnose_parser() -> argparse.ArgumentParser:
     p.add_argument("--candidates", default=None, help="comma-separated subset of the candidate library")
     p.add_argument("--no-calibrate", action="store_true", help="skip the calibration of the named effect")
     p.add_argument("--no-figures", action="store_true")
+    p.add_argument("--workers", type=int, default=1,
+                   help="processes for the model runs (default 1; the numbers do not depend on it)")
     return p
 
 
@@ -55,7 +57,7 @@ def main(argv=None) -> int:
     if args.no_calibrate:
         dcfg["calibrate"] = False
     summary = diagnose_campaign(cfg, args.hydro, args.campaign, args.out, diagnosis_cfg=dcfg,
-                                ledger=args.ledger, figures=not args.no_figures)
+                                ledger=args.ledger, figures=not args.no_figures, workers=args.workers)
     print(summary["text"])
     return 0
 

@@ -184,12 +184,19 @@ class Prepared:
     records: dict | None = None  # hour_id -> {seed: baseline record}, for the BHA
 
 
-def prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_modules=()) -> Prepared:
+def prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_modules=(), workers: int = 1) -> Prepared:
     """Baseline features over seeds, noise floor, null residuals and candidate signatures.
 
     ``user_modules`` (``simulation.user_effect_modules``) are imported first, so that
-    the effects and candidates they register take part.
+    the effects and candidates they register take part.  ``workers`` > 1 runs the model
+    runs on that many processes (:func:`mooredsim.diagnosis.signatures.worker_pool`;
+    the same numbers bit for bit).
     """
+    with SG.worker_pool(setup, workers):
+        return _prepare(setup, library=library, candidate_names=candidate_names, user_modules=user_modules)
+
+
+def _prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_modules=()) -> Prepared:
     from mooredsim.effects import registry
 
     registry.load_modules(list(user_modules or ()) + list(setup.cfg["simulation"].get("user_effect_modules") or ()))
@@ -211,11 +218,25 @@ def prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_modules
 def diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha: float = 0.01, do_calibrate: bool = True,
              max_evals: int = 8, max_evals_shape: int = 12, library=None, candidate_names=None, user_modules=(), hour_events=None,
              baseline_label: str = "baseline", prepared: Prepared | None = None,
-             measured_records: dict | None = None) -> Diagnosis:
+             measured_records: dict | None = None, workers: int = 1) -> Diagnosis:
     """Run step 3 of the module docstring on a setup and measured features
-    (``measured_records``, hour_id → record, adds the BHA deficits of the 27 PDFs)."""
+    (``measured_records``, hour_id → record, adds the BHA deficits of the 27 PDFs).
+
+    ``workers`` > 1 runs the model runs (baseline, signatures, calibration evaluations)
+    on that many processes (:func:`mooredsim.diagnosis.signatures.worker_pool`); the
+    result is bit-identical to the serial one."""
+    with SG.worker_pool(setup, workers):
+        return _diagnose(setup, measured, alpha=alpha, do_calibrate=do_calibrate, max_evals=max_evals,
+                         max_evals_shape=max_evals_shape, library=library, candidate_names=candidate_names,
+                         user_modules=user_modules, hour_events=hour_events, baseline_label=baseline_label,
+                         prepared=prepared, measured_records=measured_records)
+
+
+def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, max_evals, max_evals_shape,
+              library, candidate_names, user_modules, hour_events, baseline_label, prepared,
+              measured_records) -> Diagnosis:
     if prepared is None:
-        prepared = prepare(setup, library=library, candidate_names=candidate_names, user_modules=user_modules)
+        prepared = _prepare(setup, library=library, candidate_names=candidate_names, user_modules=user_modules)
     base, sigma, null, S, used = (prepared.baseline, prepared.sigma, prepared.null, prepared.signatures,
                                   prepared.candidates)
     z = Z.residual_z(measured, base, sigma)
@@ -363,8 +384,12 @@ def catalog_row_for(cfg: dict, config_id=None):
 
 
 def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnosis_cfg: dict | None = None,
-                      ledger=None, summary_path=None, figures: bool = True, optimum_json=None) -> dict:
+                      ledger=None, summary_path=None, figures: bool = True, optimum_json=None,
+                      workers: int = 1) -> dict:
     """Load database and campaign, diagnose, write the outputs; returns the summary.
+
+    ``workers``: processes of the model runs (the rule's ``threads``); the numbers do not
+    depend on it.
 
     The diagnosed mooring configuration is ``diagnosis.catalog_config_id`` when set, else
     the calibrated optimum of the select stage (``optimum_json``, its
@@ -396,7 +421,7 @@ def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnos
                  user_modules=cfg["simulation"].get("user_effect_modules") or (),
                  hour_events=[h.get("event", "") for h in hours],
                  measured_records={h: max(camp.segments.get(h) or [camp.records[h]], key=lambda r: r.sizes["time"])
-                                   for h in setup.hour_ids})
+                                   for h in setup.hour_ids}, workers=workers)
     write_diagnosis(d, outdir, ledger=ledger, figures=figures)
     if ledger:
         # the method's own validation (hit rate, error reductions, false alarms of the

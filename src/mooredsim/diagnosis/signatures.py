@@ -35,7 +35,11 @@ small sea states undetectable before: its dose-1 signature was pure sampling noi
 from __future__ import annotations
 
 import copy
+import dataclasses
 import logging
+import multiprocessing as mp
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Mapping
 
@@ -260,25 +264,98 @@ def run_hour(setup: Setup, hour: Mapping, seed: int, effects: Mapping, user_modu
     return run
 
 
+def _hour_features(setup: Setup, hour: Mapping, seed: int, effects: Mapping, sensor_cfg: Mapping,
+                   user_modules, keep_record: bool):
+    """(features, sensed record or None) of one (hour, seed) model run: the unit of work
+    of :func:`simulate_features`, run in the calling process or in a worker."""
+    run = run_hour(setup, hour, seed, effects, user_modules)
+    rec = measured_record(run, sensor_cfg, seed, int(hour["hour_index"]))
+    feats = Z.record_features(rec, setup.bands, setup.analysis_cfg, targeted=setup.targeted)
+    return feats, (rec if keep_record else None)
+
+
+#: the active worker pool of :func:`worker_pool` (executor, the database it shares)
+_POOL: dict = {}
+#: the hydrodynamic database of a worker process (set by its initializer)
+_WORKER_HYDRO: list = []
+
+
+def _init_worker(hydro) -> None:
+    _WORKER_HYDRO[:] = [hydro]
+
+
+def _worker_task(light: Setup, hour, seed, effects, sensor_cfg, user_modules, keep_record):
+    setup = dataclasses.replace(light, hydro=_WORKER_HYDRO[0])
+    return _hour_features(setup, hour, seed, effects, sensor_cfg, user_modules, keep_record)
+
+
+@contextmanager
+def worker_pool(setup: Setup, workers: int):
+    """Run the model runs of :func:`simulate_features` on ``workers`` processes.
+
+    Inside the ``with`` block every :func:`simulate_features` call on a setup sharing
+    ``setup.hydro`` (the setup itself, or a copy with other seeds or effects) sends its
+    (seed, hour) runs to a :class:`concurrent.futures.ProcessPoolExecutor`: the
+    signature runs, the baseline and every calibration evaluation.  Each run is a pure
+    function of (config, effects, hour, seed) — the wave realisation and the sensor
+    noise come from seeded streams (conventions) and the numba kernels are
+    deterministic — and the results are assembled in the serial order, so the numbers
+    are bit-identical to ``workers = 1`` (tested).  Workers are forked (POSIX
+    ``fork`` context: the database and the compiled kernels are inherited, not
+    pickled; ``spawn`` where fork does not exist, the database then pickled once per
+    worker); a task carries the small rest of the setup (config, hour, effects).
+    ``workers <= 1`` runs serially in the calling process.
+    """
+    workers = int(workers)
+    if workers <= 1 or _POOL:
+        yield None
+        return
+    methods = mp.get_all_start_methods()
+    ctx = mp.get_context("fork" if "fork" in methods else "spawn")
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init_worker,
+                             initargs=(setup.hydro,)) as ex:
+        _POOL.update(executor=ex, hydro=setup.hydro, workers=workers)
+        try:
+            yield ex
+        finally:
+            _POOL.clear()
+
+
 def simulate_features(setup: Setup, effects: Mapping | None = None, sensor_cfg: Mapping | None = None,
                       *, user_modules=(), records: dict | None = None) -> xr.DataArray:
     """Features ``(seed, hour, feature)`` of the model (default: the setup's effects).
 
     ``records``: when a dict is given, the sensed records are stored in it as
-    ``records[hour_id][seed]`` (for the BHA of the paper's PDFs).
+    ``records[hour_id][seed]`` (for the BHA of the paper's PDFs).  Inside
+    :func:`worker_pool` the (seed, hour) runs go to the pool's processes; the result
+    is the same, bit for bit.
     """
     effects = setup.effects if effects is None else effects
     sensor_cfg = setup.sensor_cfg if sensor_cfg is None else sensor_cfg
+    keep = records is not None
+    tasks = [(seed, hour) for seed in setup.seeds for hour in setup.hours]
+    ex = _POOL.get("executor") if _POOL.get("hydro") is setup.hydro else None
+    if ex is not None and len(tasks) > 1:
+        light = dataclasses.replace(setup, hydro=None)
+        futs = [ex.submit(_worker_task, light, hour, seed, dict(effects), dict(sensor_cfg), tuple(user_modules),
+                          keep) for seed, hour in tasks]
+        try:
+            results = [f.result() for f in futs]
+        except BaseException:
+            for f in futs:
+                f.cancel()
+            raise
+    else:
+        results = [_hour_features(setup, hour, seed, effects, sensor_cfg, user_modules, keep) for seed, hour in tasks]
     per_seed = []
+    it = iter(zip(tasks, results))
     for seed in setup.seeds:
         per_hour = {}
         for hour in setup.hours:
-            run = run_hour(setup, hour, seed, effects, user_modules)
-            rec = measured_record(run, sensor_cfg, seed, int(hour["hour_index"]))
+            (_, h), (feats, rec) = next(it)
             if records is not None:
-                records.setdefault(str(hour["hour_id"]), {})[seed] = rec
-            per_hour[str(hour["hour_id"])] = Z.record_features(rec, setup.bands, setup.analysis_cfg,
-                                                               targeted=setup.targeted)
+                records.setdefault(str(h["hour_id"]), {})[seed] = rec
+            per_hour[str(h["hour_id"])] = feats
         per_seed.append(Z.stack_features(per_hour))
     out = xr.concat(per_seed, "seed").assign_coords(seed=list(setup.seeds))
     return out.transpose("seed", "hour", "feature")
