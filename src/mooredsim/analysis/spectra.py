@@ -29,6 +29,7 @@ Band energies: :func:`band_energy` integrates a spectrum over given bands.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import scipy.fft
 import xarray as xr
@@ -46,12 +47,62 @@ def segment_samples(segment_s: float, dt: float) -> int:
     return n
 
 
+@numba.njit(cache=True)
+def _window_segments(row, win, n_seg, h, segs):
+    """``segs[s] = row[s h : s h + 2 h] * win`` for the ``n_seg`` segments of 50 %
+    overlap (``2 h`` samples each); writes ``segs`` only.  The same products as
+    numpy's element-wise multiply, so bit-identical to it, without the strided
+    half-segment copies."""
+    n = 2 * h
+    for s in range(n_seg):
+        o = s * h
+        for i in range(n):
+            segs[s, i] = row[o + i] * win[i]
+
+
+@numba.njit(cache=True)
+def _mean_power(spec, out):
+    """``out[k] = mean over segments s of |spec[s, k]|²`` (real² + imag²), summed over
+    the segments in order and divided by their number: the operations of
+    ``(spec.real ** 2 + spec.imag ** 2).mean(axis=0)`` (numpy reduces the outer axis
+    of a C-ordered array row by row), without its three temporaries."""
+    n_seg, nk = spec.shape
+    for k in range(nk):
+        out[k] = 0.0
+    for s in range(n_seg):
+        for k in range(nk):
+            c = spec[s, k]
+            out[k] += c.real * c.real + c.imag * c.imag
+    for k in range(nk):
+        out[k] = out[k] / n_seg
+
+
+#: per (segment length, last bin kept): the periodic Hann window, its FFT on the kept
+#: bins and the density scale (pure functions of the two integers, computed once)
+_WINDOWS: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, float]] = {}
+
+
+def _window(nper: int, k_max: int):
+    key = (nper, k_max)
+    if key not in _WINDOWS:
+        # periodic Hann window (scipy.signal.get_window("hann", n))
+        win = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nper) / nper)
+        _WINDOWS[key] = (win, scipy.fft.rfft(win)[: k_max + 1], float(np.sum(win ** 2)))
+    return _WINDOWS[key]
+
+
 def welch_spectra(x: np.ndarray, dt: float, segment_s: float, f_max_hz: float):
     """One-sided Welch PSD of the rows of ``x`` (…, time) on ``f ≤ f_max_hz``.
 
     Returns ``(f, S)`` with ``f`` (n_f,) in Hz and ``S`` (…, n_f) in units²/Hz, equal to
     ``scipy.signal.welch(x, fs=1/dt, nperseg=n, noverlap=n // 2)`` restricted to
     ``f ≤ f_max_hz``, where ``n = segment_s / dt``.
+
+    Even ``n`` (the catalog's case): per row, the windowed segments are written by one
+    numba pass (:func:`_window_segments`), transformed by one ``scipy.fft.rfft`` call,
+    the constant detrend applied by linearity and the mean power formed by
+    :func:`_mean_power` — the same floating-point operations in the same order as the
+    numpy formulation it replaced, so bit-identical to it (tested).
     """
     x = np.asarray(x, dtype=np.float64)
     nper = segment_samples(segment_s, dt)
@@ -65,28 +116,24 @@ def welch_spectra(x: np.ndarray, dt: float, segment_s: float, f_max_hz: float):
     k_max = int(np.floor(f_max_hz * segment_s + 1e-9))
     k_max = min(k_max, nper // 2)
     f = np.arange(k_max + 1) / (nper * dt)
-    # periodic Hann window (scipy.signal.get_window("hann", n))
-    win = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nper) / nper)
+    win, w_fft, win_energy = _window(nper, k_max)
     lead = x.shape[:-1]
     xf = x.reshape(-1, n_t)
-    w_fft = scipy.fft.rfft(win)[: k_max + 1]
     power = np.empty((xf.shape[0], k_max + 1))
     if nper % 2 == 0:
         # 50 % overlap of an even segment: segment k = blocks k and k + 1 of nper/2
-        # samples; windowing in two contiguous products avoids a strided copy, and one
-        # row at a time keeps the segments in cache.
+        # samples; one row at a time keeps the segments in cache.
         h = nper // 2
         segs = np.empty((n_seg, nper))
         for r in range(xf.shape[0]):
-            blocks = xf[r, : (n_seg + 1) * h].reshape(n_seg + 1, h)
-            np.multiply(blocks[:-1], win[:h], out=segs[:, :h])
-            np.multiply(blocks[1:], win[h:], out=segs[:, h:])
-            bsum = blocks.sum(axis=-1)
+            row = np.ascontiguousarray(xf[r])
+            _window_segments(row, win, n_seg, h, segs)
+            bsum = row[: (n_seg + 1) * h].reshape(n_seg + 1, h).sum(axis=-1)
             seg_mean = (bsum[:-1] + bsum[1:]) / nper
             # constant detrend by linearity: FFT((s - mean) w) = FFT(s w) - mean FFT(w)
             spec = scipy.fft.rfft(segs, axis=-1)[:, : k_max + 1]
             spec -= seg_mean[:, None] * w_fft
-            power[r] = (spec.real ** 2 + spec.imag ** 2).mean(axis=0)
+            _mean_power(spec, power[r])
     else:
         for r in range(xf.shape[0]):
             raw = np.lib.stride_tricks.sliding_window_view(xf[r], nper)[::step][:n_seg]
@@ -94,7 +141,7 @@ def welch_spectra(x: np.ndarray, dt: float, segment_s: float, f_max_hz: float):
             spec -= raw.mean(axis=-1)[:, None] * w_fft
             power[r] = (spec.real ** 2 + spec.imag ** 2).mean(axis=0)
     power = power.reshape(*lead, k_max + 1)
-    scale = 1.0 / (fs * np.sum(win ** 2))
+    scale = 1.0 / (fs * win_energy)
     power *= scale
     onesided = np.full(k_max + 1, 2.0)
     onesided[0] = 1.0

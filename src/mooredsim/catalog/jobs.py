@@ -36,6 +36,7 @@ import time
 from pathlib import Path
 from typing import Callable, Iterable
 
+import numba
 import numpy as np
 import pandas as pd
 import xarray as xr
@@ -162,6 +163,31 @@ def summarise_run(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None =
     return summarise(model_record(run, sensor_cfg), analysis_cfg)
 
 
+@numba.njit(cache=True)
+def _sosfilt_inplace(sos, x, zi0, x0):
+    """``x[:] = scipy.signal.sosfilt(sos, x, zi=zi0 * x0)[0]``, in place; pure otherwise.
+
+    The direct form II transposed recursion of scipy's ``_sosfilt`` (scipy/signal/
+    _sosfilt.pyx: per sample, per section ``y = b0 x + z0; z0 = b1 x − a1 y + z1;
+    z1 = b2 x − a2 y``, ``sos`` rows ``(b0, b1, b2, a0 = 1, a1, a2)``), the same
+    operations in the same order, so bit-identical to it (tested), without scipy's
+    per-call checks and copies.
+    """
+    n_sec = sos.shape[0]
+    zi = np.empty((n_sec, 2))
+    for s in range(n_sec):
+        zi[s, 0] = zi0[s, 0] * x0
+        zi[s, 1] = zi0[s, 1] * x0
+    for i in range(x.shape[0]):
+        x_n = x[i]
+        for s in range(n_sec):
+            y = sos[s, 0] * x_n + zi[s, 0]
+            zi[s, 0] = sos[s, 1] * x_n - sos[s, 4] * y + zi[s, 1]
+            zi[s, 1] = sos[s, 2] * x_n - sos[s, 5] * y
+            x_n = y
+        x[i] = x_n
+
+
 class SensorChain:
     """The deterministic sensor chain of :func:`mooredsim.campaign.chain.model_record`,
     on the arrays of solver runs, set up once per job.
@@ -176,7 +202,8 @@ class SensorChain:
     state scaled by the first sample) on the ``highpass`` channels, the record mean
     removed from the ``demean`` channels.  This class performs exactly those operations,
     with the campaign package's own functions (``_resolve``, ``gravity_in_body``,
-    ``highpass_sos``, ``scipy.signal.sosfilt``) and in the same order, but resolves the
+    ``highpass_sos``, and scipy's ``sosfilt`` recursion in :func:`_sosfilt_inplace`) and in
+    the same order, but resolves the
     configuration and designs the filter once per job instead of once per run and
     skips the per-run xarray selections and checks of a solver output whose layout is
     fixed (about 11 ms per 3-h run).  Tested bit-identical to ``model_record``
@@ -200,13 +227,12 @@ class SensorChain:
 
             hp = self.cfg["highpass"]
             sos = highpass_sos(int(hp.get("order", 2)), float(hp.get("corner_period_s", 25.0)), fs)
-            self._sos[fs] = (sos, signal.sosfilt_zi(sos))
+            self._sos[fs] = (np.ascontiguousarray(sos, dtype=np.float64),
+                             np.ascontiguousarray(signal.sosfilt_zi(sos), dtype=np.float64))
         return self._sos[fs]
 
     def values(self, run: xr.Dataset) -> np.ndarray:
         """The record (channel, time) of ``run`` in SI, as ``model_record(run).values``."""
-        from scipy import signal
-
         from mooredsim.campaign.sensor import gravity_in_body
         from mooredsim.conventions import CHANNEL_NAMES, DOFS
 
@@ -229,7 +255,7 @@ class SensorChain:
             sos, zi0 = self._filter(float(1.0 / float(t[1] - t[0])))
             for ch in hp["channels"]:
                 i = CHANNEL_NAMES.index(ch)
-                hi[i], _ = signal.sosfilt(sos, hi[i], zi=zi0 * hi[i, 0])
+                _sosfilt_inplace(sos, hi[i], zi0, hi[i, 0])
         for ch in self.cfg["demean"]:
             i = CHANNEL_NAMES.index(ch)
             hi[i] -= hi[i].mean()

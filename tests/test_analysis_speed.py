@@ -1,0 +1,98 @@
+"""Bit-identity of the fast analysis paths of a catalog run to their reference formulations.
+
+The catalog's per-run analysis (Welch spectra, the sensor chain's high-pass) was sped up
+with numba kernels that perform the same floating-point operations in the same order.
+These tests are the proof that the numbers did not change (so ``versions.ANALYSIS``
+stays): each compares, with exact equality (tolerance 0), the production function with
+the formulation it replaced (kept here verbatim as the reference) or with scipy itself.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.fft
+from scipy import signal
+
+from mooredsim.analysis import spectra
+from mooredsim.catalog import jobs
+
+
+def reference_welch(x, dt, segment_s, f_max_hz):
+    """``welch_spectra`` as it was before the numba kernels (numpy formulation)."""
+    x = np.asarray(x, dtype=np.float64)
+    nper = spectra.segment_samples(segment_s, dt)
+    n_t = x.shape[-1]
+    step = nper - nper // 2
+    n_seg = (n_t - nper) // step + 1
+    fs = 1.0 / dt
+    k_max = min(int(np.floor(f_max_hz * segment_s + 1e-9)), nper // 2)
+    f = np.arange(k_max + 1) / (nper * dt)
+    win = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nper) / nper)
+    lead = x.shape[:-1]
+    xf = x.reshape(-1, n_t)
+    w_fft = scipy.fft.rfft(win)[: k_max + 1]
+    power = np.empty((xf.shape[0], k_max + 1))
+    h = nper // 2
+    segs = np.empty((n_seg, nper))
+    for r in range(xf.shape[0]):
+        blocks = xf[r, : (n_seg + 1) * h].reshape(n_seg + 1, h)
+        np.multiply(blocks[:-1], win[:h], out=segs[:, :h])
+        np.multiply(blocks[1:], win[h:], out=segs[:, h:])
+        bsum = blocks.sum(axis=-1)
+        seg_mean = (bsum[:-1] + bsum[1:]) / nper
+        spec = scipy.fft.rfft(segs, axis=-1)[:, : k_max + 1]
+        spec -= seg_mean[:, None] * w_fft
+        power[r] = (spec.real ** 2 + spec.imag ** 2).mean(axis=0)
+    power = power.reshape(*lead, k_max + 1)
+    power *= 1.0 / (fs * np.sum(win ** 2))
+    onesided = np.full(k_max + 1, 2.0)
+    onesided[0] = 1.0
+    if k_max == nper // 2:
+        onesided[-1] = 1.0
+    return f, power * onesided
+
+
+def record(seed, shape):
+    """A drifting, wave-like record with a mean offset (the cases a catalog run has)."""
+    rng = np.random.default_rng(seed)
+    return 0.3 + np.cumsum(rng.standard_normal(shape), axis=-1) * 1e-3 + rng.standard_normal(shape)
+
+
+@pytest.mark.parametrize("shape, dt, segment_s, f_max_hz", [
+    ((9, 54_001), 0.2, 600.0, 0.5),     # a 3-h catalog run: 35 segments, the store band
+    ((9, 18_000), 0.2, 600.0, 0.33),    # a 1-h measured record, the comparison band
+    ((2, 3, 9_001), 0.2, 600.0, 2.5),   # leading dims, every bin up to Nyquist
+    ((4_000,), 0.1, 100.0, 1.0),        # one 1-D series, a different step
+])
+def test_welch_is_bit_identical_to_the_numpy_formulation(shape, dt, segment_s, f_max_hz):
+    x = record(len(shape) + shape[-1], shape)
+    f, S = spectra.welch_spectra(x, dt, segment_s, f_max_hz)
+    f0, S0 = reference_welch(x, dt, segment_s, f_max_hz)
+    np.testing.assert_array_equal(f, f0)
+    np.testing.assert_array_equal(S, S0)
+    # and the reference is Welch as scipy computes it (to rounding)
+    fs, Ss = signal.welch(x, fs=1.0 / dt, nperseg=int(round(segment_s / dt)))
+    np.testing.assert_allclose(S, Ss[..., : f.size], rtol=1e-9, atol=1e-12 * Ss.max())
+
+
+def test_welch_window_cache_does_not_leak_between_settings():
+    """Two segment lengths in turn give the same spectra as each alone (cached windows keyed by length)."""
+    x = record(3, (2, 12_000))
+    a1 = spectra.welch_spectra(x, 0.2, 600.0, 0.5)[1]
+    b1 = spectra.welch_spectra(x, 0.2, 200.0, 0.5)[1]
+    np.testing.assert_array_equal(spectra.welch_spectra(x, 0.2, 600.0, 0.5)[1], a1)
+    np.testing.assert_array_equal(b1, reference_welch(x, 0.2, 200.0, 0.5)[1])
+
+
+@pytest.mark.parametrize("order, corner_s", [(2, 25.0), (4, 40.0), (1, 25.0)])
+def test_sensor_high_pass_is_scipy_sosfilt_bit_for_bit(order, corner_s):
+    """The job's in-place DF-II-transposed recursion equals scipy.signal.sosfilt with the
+    steady-state initial condition scaled by the first sample, exactly."""
+    sos = signal.butter(order, 1.0 / corner_s, btype="highpass", fs=5.0, output="sos")
+    zi0 = signal.sosfilt_zi(sos)
+    x = record(order, 54_001)
+    want, _ = signal.sosfilt(sos, x, zi=zi0 * x[0])
+    got = x.copy()
+    jobs._sosfilt_inplace(np.ascontiguousarray(sos), got, np.ascontiguousarray(zi0), got[0])
+    np.testing.assert_array_equal(got, want)
