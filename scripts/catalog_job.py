@@ -11,6 +11,6 @@ run_chunk_to_store(
     members_path=snakemake.input.get("members"),
     log_path=snakemake.log[0],
     version=snakemake.params.version,
-    forcing_paths=snakemake.input.forcing,
+    forcing_index=snakemake.input.forcing_index,
     forcing_version=snakemake.params.forcing_version,
 )

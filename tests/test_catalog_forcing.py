@@ -186,3 +186,42 @@ def test_the_job_integrates_with_the_configured_scheme(setup, coarse_db, integra
     ref = run.run_system(ref_forcing, system)
     assert got.attrs["integrator"] == integrator
     assert np.array_equal(got["motion"].values, ref["motion"].values, equal_nan=True)
+
+
+def test_a_job_reads_its_excitation_through_the_index_with_the_same_store(setup, tmp_path):
+    """The workflow's catalog job takes one index of the excitation files
+    (rule catalog_forcing_index) instead of one input per hour: its store equals,
+    exactly, the store of the same job given the files themselves."""
+    cfg, plan, hours, files = setup["cfg"], setup["plan"], setup["hours"], setup["files"]
+    index = tmp_path / "index.json"
+    cforcing.write_forcing_index([h["hour_id"] for h in hours], [files[h["hour_id"]] for h in hours], index,
+                                 version="v-test")
+    assert cforcing.read_forcing_index(index, ["B1"], version="v-test") == {"B1": str(files["B1"])}
+    kw = {"version": "x", "forcing_version": "v-test"}
+    rows = [plan.rows[plan.config_ids[0]]]
+    jobs.run_chunk_to_store(cfg, rows, hours, setup["hydro"], tmp_path / "a.zarr", forcing_index=index, **kw)
+    jobs.run_chunk_to_store(cfg, rows, hours, setup["hydro"], tmp_path / "b.zarr",
+                            forcing_paths=[files[h["hour_id"]] for h in hours], **kw)
+    a, b = xr.open_zarr(tmp_path / "a.zarr").load(), xr.open_zarr(tmp_path / "b.zarr").load()
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert not a["failed"].values.any() and np.isfinite(a["spectrum"].values).all()
+
+
+def test_the_excitation_index_refuses_a_missing_hour_file_or_version(setup, tmp_path):
+    files = setup["files"]
+    index = tmp_path / "index.json"
+    cforcing.write_forcing_index(["E1"], [files["E1"]], index, version="v-test")
+    with pytest.raises(cforcing.ForcingFileError, match="B1"):
+        cforcing.read_forcing_index(index, ["E1", "B1"])
+    with pytest.raises(cforcing.ForcingFileError, match="version"):
+        cforcing.read_forcing_index(index, ["E1"], version="other")
+    with pytest.raises(cforcing.ForcingFileError, match="gone.nc"):
+        cforcing.write_forcing_index(["E1"], [tmp_path / "gone.nc"], tmp_path / "i2.json")
+    with pytest.raises(cforcing.ForcingFileError, match="does not exist"):
+        cforcing.read_forcing_index(tmp_path / "none.json", ["E1"])
+    with pytest.raises(jobs.CatalogJobError, match="not both"):
+        setup["plan"].job_inputs("all", hydro="h.nc", tables=[], members="m.csv", forcing="{hour}.nc",
+                                 forcing_index="index.json")
+    one = setup["plan"].job_inputs("all", hydro="h.nc", tables=[], members="m.csv", forcing_index="index.json")
+    assert one == {"hydro": "h.nc", "tables": [], "forcing_index": "index.json"}

@@ -47,11 +47,33 @@ rule catalog_forcing:
         "../../scripts/catalog_forcing.py"
 
 
+rule catalog_forcing_index:
+    # one small index of the hours' excitation files: each catalog_job declares it as one
+    # input instead of the 32 files (the controller's per-job cost scales with the
+    # declared inputs); rewritten whenever any excitation file is, so the jobs rerun as before
+    input:
+        excitation=[res("catalog", "forcing", f"{h}.nc") for h in CATALOG_FORCING_HOURS],
+    output:
+        index=res("catalog", "forcing", "index.json"),
+    log:
+        log_path("catalog", "forcing", "index.log"),
+    params:
+        hours=list(CATALOG_FORCING_HOURS),
+        version=CATALOG_FORCING_VERSION,
+    resources:
+        mem_mb=200,
+        runtime=5,
+    message:
+        "index of the excitation files of every hour → {output.index}"
+    script:
+        "../../scripts/catalog_forcing_index.py"
+
+
 rule catalog_job:
     input:
         unpack(lambda w: CATALOG_PLAN.job_inputs(w.phase, hydro=res("hydro", "hydrodb.nc"), tables=CATALOG_TABLES,
                                                  members=res("select", "subcatalog.csv"),
-                                                 forcing=res("catalog", "forcing", "{hour}.nc"))),
+                                                 forcing_index=res("catalog", "forcing", "index.json"))),
     output:
         store=directory(res("catalog", "{phase}", "{chunk}.zarr")),
     log:

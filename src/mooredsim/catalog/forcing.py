@@ -161,6 +161,58 @@ def read_excitation(path, hour: dict, seeds, sim: dict, *, version: str | None =
     return {int(s): np.ascontiguousarray(arr[have.index(int(s))]) for s in seeds}
 
 
+#: format of the hours' index of excitation files (:func:`write_forcing_index`)
+FORCING_INDEX_FORMAT = "1"
+
+
+def write_forcing_index(hour_ids, paths, out_path, *, version: str = "") -> None:
+    """Write the index ``{hour_id: excitation file}`` of the ``catalog_forcing`` outputs (JSON).
+
+    The workflow's ``catalog_job`` rule takes this one small file as input instead of the
+    32 excitation files of the full default: the same dependency (the index is written
+    after, and rewritten whenever, any of the files it lists), with 1 instead of 32
+    declared inputs per job, which is what the Snakemake controller's per-job
+    bookkeeping scales with (``docs/catalog.md``, Cost).  Each file must exist; the
+    ``version`` of the excitation model is recorded and checked by
+    :func:`read_forcing_index`.  Written atomically (:func:`mooredsim.io.atomic.write_json`).
+    """
+    from mooredsim.io.atomic import write_json
+
+    hour_ids, paths = [str(h) for h in hour_ids], [str(q) for q in paths]
+    if len(hour_ids) != len(paths):
+        raise ForcingFileError(f"{len(paths)} excitation files for {len(hour_ids)} hours")
+    if len(set(hour_ids)) != len(hour_ids):
+        raise ForcingFileError(f"duplicate hours in the excitation index: {hour_ids}")
+    absent = [q for q in paths if not Path(q).exists()]
+    if absent:
+        raise ForcingFileError(f"excitation files {absent} do not exist (rule catalog_forcing)")
+    write_json({"forcing_index_format": FORCING_INDEX_FORMAT, "version": str(version),
+                "files": dict(zip(hour_ids, paths))}, out_path)
+
+
+def read_forcing_index(path, hour_ids, *, version: str | None = None) -> dict[str, str]:
+    """``{hour_id: excitation file}`` of an index of :func:`write_forcing_index`, for
+    ``hour_ids``; an hour the index lacks, another index format or — when given — another
+    excitation ``version`` is refused naming the file and the key."""
+    import json
+
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise ForcingFileError(f"excitation index {path} does not exist (rule catalog_forcing_index)") from None
+    if str(data.get("forcing_index_format")) != FORCING_INDEX_FORMAT:
+        raise ForcingFileError(f"{path}: forcing_index_format {data.get('forcing_index_format')!r}, "
+                               f"expected {FORCING_INDEX_FORMAT!r}")
+    if version is not None and str(data.get("version")) != str(version):
+        raise ForcingFileError(f"{path}: version {data.get('version')!r}, the job runs {version!r}")
+    files = data.get("files") or {}
+    lacking = [str(h) for h in hour_ids if str(h) not in files]
+    if lacking:
+        raise ForcingFileError(f"{path}: no excitation file for hours {lacking}")
+    return {str(h): str(files[str(h)]) for h in hour_ids}
+
+
 class ForcingBuilder:
     """Build :class:`~mooredsim.solver.run.Forcing` objects from stored excitations.
 

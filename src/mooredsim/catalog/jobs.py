@@ -459,13 +459,15 @@ def process_cost() -> dict:
 
 def run_chunk_to_store(cfg: dict, rows: list, hours: list[dict], hydro_path, out_path, *,
                        members_path=None, log_path=None, version: str = "", forcing_paths=None,
-                       forcing_version: str | None = None) -> None:
+                       forcing_index=None, forcing_version: str | None = None) -> None:
     """Workflow entry of a ``catalog_job``: run the chunk and write its zarr store.
 
     ``members_path`` (optional) is the sub-catalog CSV (column ``config_id``) of
     :func:`mooredsim.catalog.select.subcatalog`; only its members are run.
     ``forcing_paths`` (optional) are the hours' excitation files of ``catalog_forcing``,
-    in the order of ``hours``.  The store's attributes record the job's CPU time at
+    in the order of ``hours``, or ``forcing_index`` (optional) the index of those files
+    (:func:`mooredsim.catalog.forcing.write_forcing_index`, rule ``catalog_forcing_index``:
+    one declared input per job instead of one per hour).  The store's attributes record the job's CPU time at
     entry (``cpu_startup_s``), after the runs (``cpu_runs_s``) and its peak RSS
     (``max_rss_mb``), from :func:`process_cost`.
     """
@@ -480,6 +482,12 @@ def run_chunk_to_store(cfg: dict, rows: list, hours: list[dict], hydro_path, out
         if len(forcing_paths) != len(hours):
             raise CatalogJobError(f"{len(forcing_paths)} excitation files for {len(hours)} hours")
         files = {str(h["hour_id"]): p for h, p in zip(hours, forcing_paths)}
+    if forcing_index is not None:
+        if files is not None:
+            raise CatalogJobError("give the excitation files either as forcing_paths or as forcing_index, not both")
+        from mooredsim.catalog.forcing import read_forcing_index
+
+        files = read_forcing_index(forcing_index, [h["hour_id"] for h in hours], version=forcing_version)
     ds = run_chunk(cfg, rows, hours, hydro_path, members=members, attrs={"version": version},
                    forcing_files=files, forcing_version=forcing_version)
     end = process_cost()
@@ -599,14 +607,19 @@ class CatalogPlan:
         return [h for h in self.hours if h["event"] in set(events)]
 
     def job_inputs(self, phase: str, *, hydro: str, tables: list[str], members: str,
-                   forcing: str | None = None) -> dict:
+                   forcing: str | None = None, forcing_index: str | None = None) -> dict:
         """Named inputs of a ``catalog_job``: the database, the tables, the sub-catalog
         table (``members``) for a phase that runs only its members, and — when
         ``forcing`` (a path with ``{hour}``) is given — the excitation files of the
-        phase's hours, in their order."""
+        phase's hours, in their order, or — when ``forcing_index`` is given — the one
+        index of those files (rule ``catalog_forcing_index``; what the workflow uses)."""
         out = {"hydro": hydro, "tables": list(tables)}
+        if forcing is not None and forcing_index is not None:
+            raise CatalogJobError("job_inputs takes forcing or forcing_index, not both")
         if forcing is not None:
             out["forcing"] = [forcing.format(hour=h["hour_id"]) for h in self.phases[phase].hours]
+        if forcing_index is not None:
+            out["forcing_index"] = forcing_index
         if self.phases[phase].needs_subcatalog:
             out["members"] = members
         return out
