@@ -78,6 +78,8 @@ hydro:
   retardation:
     memory_s: 90.0
     taper: cosine            # taper shape over the last 25 % of the memory
+    tail: power_law          # B above the mesh limit -> fitted algebraic tail before the transform (docs/hydro.md)
+    added_mass_inf: ogilvie  # A_inf consistent with A(omega) and K(t); panel: Capytaine's omega = inf value
   state_space:
     max_order: 10
     r2_min: 0.99             # fits reach it at orders 3-7 (a 0.95 target left 6-22 % RMS error in K(t))

@@ -135,6 +135,8 @@ properties:
         properties:
           memory_s: {$ref: "#/$defs/pos", default: 90.0}
           taper: {enum: [cosine, none], default: cosine}
+          tail: {enum: [power_law, none], default: none}
+          added_mass_inf: {enum: [ogilvie, panel], default: panel}
       state_space:
         type: object
         additionalProperties: false
