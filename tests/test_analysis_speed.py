@@ -96,3 +96,34 @@ def test_sensor_high_pass_is_scipy_sosfilt_bit_for_bit(order, corner_s):
     got = x.copy()
     jobs._sosfilt_inplace(np.ascontiguousarray(sos), got, np.ascontiguousarray(zi0), got[0])
     np.testing.assert_array_equal(got, want)
+
+
+def fake_run(seed, n=6_001, dt=0.2):
+    """A solver-output-shaped Dataset (motion (time, dof), acceleration_sensor (time, axis))."""
+    import xarray as xr
+
+    from mooredsim.conventions import DOFS
+
+    t = 300.0 + np.arange(n) * dt
+    return xr.Dataset({"motion": (("time", "dof"), record(seed, (6, n)).T * 0.05),
+                       "acceleration_sensor": (("time", "axis"), record(seed + 1, (3, n)).T * 0.01)},
+                      coords={"time": t, "dof": list(DOFS), "axis": ["x", "y", "z"]}, attrs={"failed": False})
+
+
+def test_the_job_sensor_chain_buffer_gives_each_run_its_own_record_exactly():
+    """The catalog job's reused work buffer (SensorChain.buffer / values(out=…)) yields,
+    run after run, exactly the record of a fresh array: the stacking kernel copies
+    values, and nothing of the previous run survives in the buffer."""
+    sensor = {"gravity_leakage": True, "highpass": {"channels": ["heave"], "order": 2, "corner_period_s": 25.0},
+              "demean": ["surge", "sway", "heave"]}
+    chain = jobs.SensorChain(sensor)
+    runs = [fake_run(s) for s in (1, 2, 3)]
+    fresh = [jobs.SensorChain(sensor).values(r) for r in runs]
+    for r, want in zip(runs, fresh):
+        got = chain.values(r, out=chain.buffer(r))
+        np.testing.assert_array_equal(got, want)
+        assert got is chain.buffer(r)
+    # orientation of the stacking: roll, pitch, yaw pass untouched (not demeaned, not filtered)
+    np.testing.assert_array_equal(fresh[0][3:6], runs[0]["motion"].values[:, 3:6].T)
+    with pytest.raises(jobs.CatalogJobError, match="buffer"):
+        chain.values(runs[0], out=np.empty((9, 10)))

@@ -188,6 +188,18 @@ def _sosfilt_inplace(sos, x, zi0, x0):
         x[i] = x_n
 
 
+@numba.njit(cache=True)
+def _stack_transposed(q, acc, out):
+    """``out[:]= vstack([q.T, acc.T])`` for ``q`` (time, 6) and ``acc`` (time, 3); copies only."""
+    n, nq = q.shape
+    na = acc.shape[1]
+    for i in range(n):
+        for c in range(nq):
+            out[c, i] = q[i, c]
+        for c in range(na):
+            out[nq + c, i] = acc[i, c]
+
+
 class SensorChain:
     """The deterministic sensor chain of :func:`mooredsim.campaign.chain.model_record`,
     on the arrays of solver runs, set up once per job.
@@ -218,6 +230,17 @@ class SensorChain:
         if self.cfg["sample_rate_hz"] is not None:  # deterministic_sensor drops it; guard the premise
             raise CatalogJobError("campaign.sensor: the model chain must not resample (sample_rate_hz)")
         self._sos: dict[float, tuple] = {}
+        self._buffer: np.ndarray | None = None
+
+    def buffer(self, run: xr.Dataset) -> np.ndarray:
+        """A (9, n_time) float64 work array for :meth:`values` of ``run``, kept across runs
+        of the same length (overwritten by each call that is given it)."""
+        n = int(run.sizes["time"])
+        if self._buffer is None or self._buffer.shape[1] != n:
+            from mooredsim.conventions import CHANNEL_NAMES
+
+            self._buffer = np.empty((len(CHANNEL_NAMES), n))
+        return self._buffer
 
     def _filter(self, fs: float):
         if fs not in self._sos:
@@ -231,8 +254,12 @@ class SensorChain:
                              np.ascontiguousarray(signal.sosfilt_zi(sos), dtype=np.float64))
         return self._sos[fs]
 
-    def values(self, run: xr.Dataset) -> np.ndarray:
-        """The record (channel, time) of ``run`` in SI, as ``model_record(run).values``."""
+    def values(self, run: xr.Dataset, out: np.ndarray | None = None) -> np.ndarray:
+        """The record (channel, time) of ``run`` in SI, as ``model_record(run).values``.
+
+        ``out`` (optional): a float64 C-ordered (9, n_time) array to write the record
+        into and return (the catalog job reuses one buffer for all its runs: no new
+        3.9 MB array, and its page faults, per 3-h run); by default a new array."""
         from mooredsim.campaign.sensor import gravity_in_body
         from mooredsim.conventions import CHANNEL_NAMES, DOFS
 
@@ -244,11 +271,16 @@ class SensorChain:
         acc = np.asarray(var["acceleration_sensor"].values, dtype=float)
         if self.cfg["gravity_leakage"]:
             acc = acc + gravity_in_body(q[:, 3], q[:, 4], float(self.cfg["g_m_s2"]))
-        # the stacked (channel, time) record, as np.vstack([q.T, acc.T]) (a copy; filled
-        # by rows of a preallocated array, about 3x faster than vstack of transposes)
-        hi = np.empty((q.shape[1] + acc.shape[1], q.shape[0]))
-        hi[: q.shape[1]] = q.T
-        hi[q.shape[1]:] = acc.T
+        # the stacked (channel, time) record, as np.vstack([q.T, acc.T]) (a copy, by one
+        # numba pass: values copied, so exactly the same numbers)
+        shape = (q.shape[1] + acc.shape[1], q.shape[0])
+        if out is None:
+            hi = np.empty(shape)
+        elif out.shape != shape or out.dtype != np.float64 or not out.flags.c_contiguous:
+            raise CatalogJobError(f"sensor chain buffer has shape {out.shape} {out.dtype}, expected {shape} float64")
+        else:
+            hi = out
+        _stack_transposed(np.ascontiguousarray(q), np.ascontiguousarray(acc), hi)
         hp = self.cfg["highpass"]
         if hp and hp.get("channels"):
             t = np.asarray(var["time"].values, dtype=float)
@@ -276,7 +308,8 @@ def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict |
     if bool(run.attrs.get("failed", False)):
         return None
     check_analysis_cfg(analysis_cfg)
-    x = (chain or SensorChain(sensor_cfg)).values(run)
+    chain = chain or SensorChain(sensor_cfg)
+    x = chain.values(run, out=chain.buffer(run))
     if not np.isfinite(x.sum()) and not np.all(np.isfinite(x)):
         raise CatalogJobError("solver run not flagged failed has non-finite motions")
     return summary_arrays(np.ascontiguousarray(x, dtype=np.float64), record_dt(run), analysis_cfg)
