@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import dataclasses
 
+import numba
 import numpy as np
 import pytest
 
-from mooredsim.mooring.fenders import check_fenders, fenders_force
+from mooredsim.mooring.fenders import check_fenders, fenders_force, tanh_inline
 from mooredsim.mooring.lines import (check_curve, lines_energy, lines_force, strain_at_tension, table_eval,
                                      table_integral, unstretched_lengths)
 from mooredsim.solver.kernel import rotation_matrices
@@ -223,3 +224,36 @@ def test_curve_tables_are_checked_at_once_and_the_bad_row_is_named():
     t[3, 1:] = t[3, 1:][::-1]
     with pytest.raises(ValueError, match=f"line '{s.line_names[3]}'.*non-decreasing"):
         unstretched_lengths(dataclasses.replace(s, line_tension=t))
+
+
+@numba.njit(cache=True)
+def _tanh_inline_array(x, out):
+    for i in range(x.shape[0]):
+        out[i] = tanh_inline(x[i])
+
+
+def test_inline_tanh_matches_libm_within_3_ulp():
+    """The fenders' ``tanh_inline`` (no libm call) against ``numpy.tanh`` (libm): at
+    most 3 ulp of the reference on a dense grid over [−25, 25], on small arguments
+    (|x| ≤ 1e-3, 1e-8, where tanh x ≈ x must keep its relative accuracy) and at the
+    reduction's boundaries (2|x| = k ln2 ± ln2/2); exactly odd; ±1 beyond |x| = 19.1
+    where libm also rounds to ±1.  Measured on the same grid: 3 ulp; dropping the
+    polynomial's last term (r¹³/13!) gives 6 ulp, the one before 156 ulp, without the
+    low part of the ln 2 split 3e6 ulp."""
+    rng = np.random.default_rng(7)
+    ln2 = np.log(2.0)
+    k = np.arange(0, 56)
+    edges = np.concatenate([(k + 0.5) * ln2 / 2, k * ln2 / 2])
+    edges = np.concatenate([edges, np.nextafter(edges, 0), np.nextafter(edges, 1e9)])
+    x = np.concatenate([np.linspace(0.0, 25.0, 400_001), rng.uniform(0, 1e-3, 20_000), rng.uniform(0, 1e-8, 1000),
+                        edges, [5e-324, 1e-300, 19.1, np.nextafter(19.1, 20)]])
+    x = np.concatenate([x, -x])
+    out = np.empty_like(x)
+    _tanh_inline_array(x, out)
+    ref = np.tanh(x)
+    ulp = np.spacing(np.abs(ref))
+    err_ulp = np.abs(out - ref) / ulp
+    assert err_ulp.max() <= 3.0, f"max {err_ulp.max()} ulp at x = {x[np.argmax(err_ulp)]}"
+    n = x.size // 2
+    assert np.array_equal(out[n:], -out[:n])
+    assert np.all(out[np.abs(x) > 19.1] == np.sign(x[np.abs(x) > 19.1]))

@@ -8,7 +8,7 @@ change alters numbers (physics, numerics, defaults); do not bump it for refactor
 
 HYDRO = "2"  # hull mesh, Capytaine sweep, retardation functions, state-space fits
 FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
-SOLVER = "3"  # Cummins integrator (verlet default since 3), lines, fenders, effects
+SOLVER = "4"  # Cummins integrator (verlet default since 3), lines, fenders, effects (inline fender tanh since 4)
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics
 CAMPAIGN = "1"  # measurement format, sensor model, synthetic campaign
 DIAGNOSIS = "2"  # residual maps, candidate signatures (SNR-stepped doses), ranking, multi-parameter calibration

@@ -37,15 +37,59 @@ import numpy as np
 from .lines import add_generalised, curve_eval, curve_slopes
 
 
+#: 2^k, k = 0..63, for the scaling step of :func:`tanh_inline` (exact powers of two)
+_POW2 = np.array([2.0 ** k for k in range(64)])
+# ln 2 split for the Cody–Waite reduction (fdlibm's e_exp.c / s_expm1.c constants: the
+# high part has 32 trailing zero bits, so k·LN2_HI is exact for the k used here)
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_INV_LN2 = 1.44269504088896338700e+00
+_ROUND = 6755399441055744.0  # 1.5 · 2⁵²
+# Taylor coefficients 1/(m+2)!, m = 0..11, of (expm1(r) − r)/r²
+_E0, _E1, _E2, _E3, _E4, _E5, _E6, _E7, _E8, _E9, _E10, _E11 = (
+    1.0 / 2.0, 1.0 / 6.0, 1.0 / 24.0, 1.0 / 120.0, 1.0 / 720.0, 1.0 / 5040.0, 1.0 / 40320.0, 1.0 / 362880.0,
+    1.0 / 3628800.0, 1.0 / 39916800.0, 1.0 / 479001600.0, 1.0 / 6227020800.0)
+
+
 @numba.njit(cache=True, inline="always")
-def _tanh(x):
-    """``tanh(x)``, returning ±1 without the libm call where tanh rounds to ±1 in
-    double precision (|x| > 19.1, since 1 − tanh(19.1) ≈ 5e-17 < ulp/2)."""
-    if x > 19.1:
-        return 1.0
-    if x < -19.1:
-        return -1.0
-    return np.tanh(x)
+def tanh_inline(x):
+    """``tanh(x)`` in plain arithmetic (no libm call): within 3 ulp of ``numpy.tanh``
+    (measured max relative difference 4.4e-16 over [−20, 20] and |x| ≤ 1e-3,
+    ``tests/test_mooring_forces.py``); odd (``tanh(−x) = −tanh(x)``, ``tanh(±0) = +0``);
+    ±1 for ``|x| > 19.1``, where tanh rounds to ±1 in double precision
+    (1 − tanh(19.1) ≈ 5e-17 < ulp/2).
+
+    ``tanh a = E / (E + 2)`` with ``E = expm1(2a)``, ``a = |x|`` (no cancellation for
+    small a, as E is computed with a small relative error); ``expm1`` by the
+    Cody–Waite reduction ``2a = k ln2 + r``, ``|r| ≤ ln2/2`` (Cody & Waite 1980,
+    *Software Manual for the Elementary Functions*, ch. 6; ``ln2`` split as in fdlibm),
+    ``expm1(r)`` by its Taylor polynomial to r¹³ (truncation < r¹⁴/14! ≈ 4e-18 at
+    |r| = ln2/2, in Estrin's scheme to shorten the dependency chain; Muller 2006,
+    *Elementary Functions*, §5.1) and ``expm1(2a) = 2ᵏ expm1(r) + (2ᵏ − 1)``.
+
+    Why: the two libm ``tanh`` calls of a fender in contact were ≈ 5 ms of a 37-ms
+    3-h run (the calls also force the live floating-point registers to be saved, all
+    being caller-saved); this form costs 39 ns per dependent call against 72 ns (micro-benchmark, one core).
+    """
+    a = abs(x)
+    if a > 19.1:
+        return 1.0 if x > 0.0 else -1.0
+    y = a + a
+    # k = nearest integer to y / ln2 by the 1.5·2⁵² rounding constant (two additions,
+    # shorter than a float→int→float round trip; exact for y / ln2 < 2⁵¹)
+    fk = (y * _INV_LN2 + _ROUND) - _ROUND
+    k = int(fk)
+    r = (y - fk * _LN2_HI) - fk * _LN2_LO
+    r2 = r * r
+    r4 = r2 * r2
+    q0 = (_E0 + _E1 * r) + (_E2 + _E3 * r) * r2
+    q1 = (_E4 + _E5 * r) + (_E6 + _E7 * r) * r2
+    q2 = (_E8 + _E9 * r) + (_E10 + _E11 * r) * r2
+    em1r = (r + r2 * q0) + (r2 * r4) * (q1 + r4 * q2)
+    pk = _POW2[k]
+    em1 = pk * em1r + (pk - 1.0)
+    t = em1 / (em1 + 2.0)
+    return -t if x < 0.0 else t
 
 
 @numba.njit(cache=True, inline="always")
@@ -88,6 +132,14 @@ def fenders_sum_pre(pos, vel, R, Tm, fpos_E, half_beam, defl, reac, slope, hyst,
     z0 = pos[2]
     cby = -half_beam
     inv_vreg = 1.0 / v_reg
+    # ω = Tm η̇ (earth axes), the same for every fender: formed once here (the compiler
+    # cannot hoist it out of the loop, as the reaction stores may alias Tm and vel)
+    wx = Tm[0, 0] * vel[3] + Tm[0, 1] * vel[4] + Tm[0, 2] * vel[5]
+    wy = Tm[1, 0] * vel[3] + Tm[1, 1] * vel[4] + Tm[1, 2] * vel[5]
+    wz = Tm[2, 0] * vel[3] + Tm[2, 1] * vel[4] + Tm[2, 2] * vel[5]
+    vx0 = vel[0]
+    vy0 = vel[1]
+    vz0 = vel[2]
     for j in range(n):
         dxg = fpos_E[j, 0] - x0
         dyg = fpos_E[j, 1] - y0
@@ -102,26 +154,23 @@ def fenders_sum_pre(pos, vel, R, Tm, fpos_E, half_beam, defl, reac, slope, hyst,
             continue
         rx = R00 * pbx + R01 * cby + R02 * pbz
         rz = R20 * pbx + R21 * cby + R22 * pbz
-        wx = Tm[0, 0] * vel[3] + Tm[0, 1] * vel[4] + Tm[0, 2] * vel[5]
-        wy = Tm[1, 0] * vel[3] + Tm[1, 1] * vel[4] + Tm[1, 2] * vel[5]
-        wz = Tm[2, 0] * vel[3] + Tm[2, 1] * vel[4] + Tm[2, 2] * vel[5]
-        vcx = vel[0] + wy * rz - wz * ry
-        vcy = vel[1] + wz * rx - wx * rz
-        vcz = vel[2] + wx * ry - wy * rx
+        vcx = vx0 + wy * rz - wz * ry
+        vcy = vy0 + wz * rx - wx * rz
+        vcz = vz0 + wx * ry - wy * rx
         r0 = curve_eval(delta, j, defl, reac, slope)
         if r0 < 0.0:
             r0 = 0.0
         ddot = -vcy
         rn = r0
         if hyst[j] != 0.0:
-            rn = r0 * (1.0 - hyst[j] * 0.5 * (1.0 - _tanh(ddot * inv_vreg)))
+            rn = r0 * (1.0 - hyst[j] * 0.5 * (1.0 - tanh_inline(ddot * inv_vreg)))
         reac_out[j] = rn
         if mu[j] == 0.0:
             g = 0.0
         else:
             vt = np.sqrt(vcx * vcx + vcz * vcz)
             if vt > 1e-12 * v_reg:
-                g = mu[j] * rn * _tanh(vt * inv_vreg) / vt
+                g = mu[j] * rn * tanh_inline(vt * inv_vreg) / vt
             else:
                 g = mu[j] * rn * inv_vreg
         fx = -g * vcx

@@ -103,7 +103,7 @@ def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
 # NRT (numba's reference counting) is disabled in the core: it allocates nothing, and
 # the reference-count updates of the inlined helpers' array arguments would otherwise
 # dominate the cost of a step.
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, error_model="numpy")
 def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                     md_f, md_io, mr_f, mr_io, md_D, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, n_z,
                     fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
@@ -219,7 +219,7 @@ def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, 
                         l_inv, l_sq, l_slope, f_slope, blocks, *work)
 
 
-@numba.njit(cache=True, _nrt=False)
+@numba.njit(cache=True, _nrt=False, error_model="numpy")
 def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                  vm_w, vm_ru, vm_su, vm_H, dn_Phi, dn_Gp, dn_C, dn_order,
                  dn_rad, dn_infl, dn_off,
