@@ -130,10 +130,13 @@ def test_parametric_hull_matches_configured_block_coefficient_and_displacement(c
     assert coarse_db.attrs["GM_m"] == pytest.approx(s["gm_m"])
 
 
-def test_added_mass_rebuilt_from_kernel_matches_database_within_5_percent(coarse_db):
-    """Ogilvie: A∞ − (1/ω)∫K sin ωt dt reproduces A(ω) within 5 % of max|A_ii| over T = 5–30 s."""
+def test_added_mass_rebuilt_from_kernel_matches_database_within_3_percent(coarse_db):
+    """Ogilvie: A∞ − (1/ω)∫K sin ωt dt reproduces A(ω) within 3 % of max|A_ii| over T = 5–30 s
+    (the issue's limit is 5 %; measured 1.1 %, yaw, with the Ogilvie-consistent A∞ and the
+    power-law damping tail; 3.8 % in heave with Capytaine's finite-depth ω = ∞ value)."""
     cons = kernel_consistency(coarse_db, period_range_s=(5.0, 30.0))
-    assert float(cons.max()) < 0.05, dict(zip(cons["dof"].values, cons.values))
+    assert float(cons.max()) < 0.03, dict(zip(cons["dof"].values, cons.values))
+    assert coarse_db.attrs["added_mass_inf_source"] == "ogilvie" and "added_mass_inf_panel" in coarse_db
     # the check is sensitive: a wrong A∞ (20 % off in heave) breaks it
     d = coarse_db.copy(deep=True)
     d["added_mass_inf"].loc[dict(radiating_dof="Heave", influenced_dof="Heave")] *= 1.2
@@ -152,22 +155,119 @@ def test_natural_periods_in_ropax_ranges(coarse_db):
     assert 12.0 <= tn["Roll"] <= 20.0
 
 
-def test_state_space_fits_reproduce_kernels_and_are_stable(coarse_db):
-    """Every fitted coupling: R² ≥ 0.95 against K(t) (recomputed here) and eigenvalues in Re < 0."""
+def test_state_space_fits_reach_r2_min_are_stable_passive_and_within_the_state_budget(coarse_db, cfg):
+    """Every fitted coupling: R² ≥ ``hydro.state_space.r2_min`` (0.99) against K(t)
+    (recomputed here), eigenvalues in Re < 0; every diagonal fit passive, Re Ĥ(iω) ≥ −1 % of
+    max B_ii on a grid 0.001–6 rad/s 20× denser than the database's (a radiating body only
+    absorbs energy); and no more radiation states in the solver (off-diagonal fits count
+    twice) than the 76 of the default database before this fit method.  Measured on this
+    database: R² ≥ 0.9916, 71 states; the former Hankel-only fits had 4 non-passive
+    diagonals (Re Ĥ < 0 at 0.04 and 2.09 rad/s) and 90 states."""
+    from mooredsim.hydro.statespace import frequency_response
+
     ds = coarse_db
     t = ds["time_lag"].values
     dofs = list(ds["radiating_dof"].values)
+    r2_min = float(cfg["hydro"]["state_space"]["r2_min"])
     assert ds.sizes["coupling"] == 12  # 11 13 15 22 24 26 33 35 44 46 55 66 (symmetric hull)
     pairs = {(int(i), int(j)) for i, j in zip(ds["ss_radiating"].values, ds["ss_influenced"].values)}
     assert pairs == {(0, 0), (0, 2), (0, 4), (1, 1), (1, 3), (1, 5), (2, 2), (2, 4), (3, 3), (3, 5), (4, 4), (5, 5)}
+    dense = np.linspace(0.001, 6.0, 20 * ds.sizes["omega"])
+    states = 0
     for c in range(ds.sizes["coupling"]):
         n = int(ds["ss_order"][c])
         A = ds["ss_A"].values[c, :n, :n]
         Bv, Cv = ds["ss_B"].values[c, :n], ds["ss_C"].values[c, :n]
         i, j = int(ds["ss_radiating"][c]), int(ds["ss_influenced"][c])
+        states += n if i == j else 2 * n
         K = ds["retardation_kernel"].sel(radiating_dof=dofs[i], influenced_dof=dofs[j]).values
-        assert r_squared(K, impulse_response(A, Bv, Cv, t)) >= 0.95, f"{dofs[i]}-{dofs[j]}"
+        assert r_squared(K, impulse_response(A, Bv, Cv, t)) >= r2_min, f"{dofs[i]}-{dofs[j]}"
         assert np.max(np.linalg.eigvals(A).real) < 0, f"{dofs[i]}-{dofs[j]}"
+        if i == j:
+            bmax = float(ds["radiation_damping"].sel(radiating_dof=dofs[i], influenced_dof=dofs[i]).max())
+            re = frequency_response(A, Bv, Cv, 0.0, dense).real
+            assert re.min() >= -0.01 * bmax, (dofs[i], float(dense[np.argmin(re)]), float(re.min() / bmax))
+    assert states <= 76, states
+    assert not [f for f in check_database(ds, r2_min=r2_min) if "state-space" in f.message]
+
+
+def test_passive_fit_of_a_kernel_whose_least_squares_fit_is_not_passive():
+    """B(ω) ≥ 0 with B(0) = 0: a damped cosine (α 0.4, β 0.6 rad/s) minus a slow exponential
+    (α 0.02 rad/s) whose DC gain cancels it (closed-form cosine transforms, Ogilvie 1964),
+    K(t) over the 90-s memory, tapered.  At order 4 the unconstrained least-squares
+    residues give Re Ĥ down to −2.4 % of max B (measured), beyond the check's −1 %; the
+    constrained fit (Gustavsen & Semlyen 2001 residue perturbation, solved as LSI) has
+    Re Ĥ ≥ −1e-6 max B on a grid 10× denser than the one it was constrained on, and its
+    R² is within 0.002 of the unconstrained one."""
+    from mooredsim.hydro.retardation import retardation_kernel
+    from mooredsim.hydro.statespace import fit_coupling, frequency_response
+
+    om = np.linspace(0.04, 3.0, 75)
+    al1, be1, al2 = 0.4, 0.6, 0.02
+    a2 = al2 * al1 / (al1 ** 2 + be1 ** 2)
+    B = 0.5 * (al1 / (al1 ** 2 + (om - be1) ** 2) + al1 / (al1 ** 2 + (om + be1) ** 2)) - a2 * al2 / (al2 ** 2 + om ** 2)
+    assert B.min() >= 0
+    t, K = retardation_kernel(om, B, memory_s=90.0, dt_s=0.2, omega_cut=om[-1])
+    dense = np.concatenate([[0.0], np.geomspace(1e-4, 12.0, 4000)])
+    free = fit_coupling(t, K, max_order=4, r2_min=1.1)
+    pas = fit_coupling(t, K, max_order=4, r2_min=1.1, passive=True, omega_max=om[-1])
+    assert free["order"] == pas["order"] == 4
+    re_free = frequency_response(free["A"], free["B"], free["C"], 0.0, dense).real
+    re_pas = frequency_response(pas["A"], pas["B"], pas["C"], 0.0, dense).real
+    assert re_free.min() < -0.01 * B.max()  # the problem exists
+    assert re_pas.min() >= -1e-6 * B.max()
+    assert pas["r2"] >= free["r2"] - 0.002
+
+
+def test_least_squares_inequality_matches_the_kkt_solution():
+    """LSI (Lawson & Hanson 1974, ch. 23) on min ‖x − (2, 1)‖ s.t. x₁ + x₂ ≤ 1, x₂ ≥ 0:
+    the projection of (2, 1) on the half-plane is (1, 0) (KKT, by hand); unconstrained when
+    the minimiser is feasible; infeasible constraints raise."""
+    from mooredsim.hydro.statespace import least_squares_inequality
+
+    E, f = np.eye(2), np.array([2.0, 1.0])
+    G, h = np.array([[-1.0, -1.0], [0.0, 1.0]]), np.array([-1.0, 0.0])
+    np.testing.assert_allclose(least_squares_inequality(E, f, G, h), [1.0, 0.0], atol=1e-10)
+    np.testing.assert_allclose(least_squares_inequality(E, f, G, np.array([-5.0, 0.0])), f, atol=1e-12)
+    with pytest.raises(ValueError, match="infeasible"):
+        least_squares_inequality(E, f, np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([1.0, 0.0]))
+
+
+def test_power_law_tail_recovers_an_algebraic_decay_and_drops_spikes():
+    """Above ω_m = 1.6 rad/s: B = 5 (ω_m/ω)³ with ±12 % spikes at two frequencies (as on the
+    default mesh) → p = 3 within 0.1 and the spikes gone (tail within 2 % of the exact
+    decay); below ω_m the damping is returned unchanged (bit for bit)."""
+    from mooredsim.hydro.retardation import power_law_tail
+
+    om = np.linspace(0.04, 3.0, 75)
+    wm = om[om <= 1.6][-1]
+    exact = np.where(om <= wm, 5.0 * np.sin(om), 5.0 * np.sin(wm) * (wm / om) ** 3)
+    noisy = exact.copy()
+    k = np.nonzero(om > wm)[0]
+    noisy[k[3]] += 0.12 * exact.max()
+    noisy[k[10]] -= 0.12 * exact.max()
+    out, p = power_law_tail(om, noisy[:, None, None], 1.6)
+    assert abs(float(p[0, 0]) - 3.0) <= 0.1
+    np.testing.assert_array_equal(out[om <= wm, 0, 0], noisy[om <= wm])
+    assert np.max(np.abs(out[k, 0, 0] - exact[k])) <= 0.02 * exact.max()
+
+
+def test_ogilvie_added_mass_inf_recovers_the_analytic_value():
+    """K(t) = a e^{−αt} cos βt − c e^{−γt}, c = aγα/(α² + β²) so that B(0) = 0 (as for a
+    floating body), has closed-form B(ω) and A(ω) − A∞ (Ogilvie 1964 transforms).  From B
+    and A on the database grid, K by :func:`retardation_kernel` (90 s, tapered) and the band
+    0.21–1.6 rad/s, A∞ is recovered within 0.5 % of max|A − A∞| (measured 0.03 %)."""
+    from mooredsim.hydro.retardation import ogilvie_added_mass_inf, retardation_kernel
+
+    om = np.linspace(0.04, 3.0, 75)
+    al, be, ga, a, ainf = 0.3, 0.6, 0.5, 2.0e6, 3.0e7
+    c = a * ga * al / (al ** 2 + be ** 2)
+    B = a / 2 * (al / (al ** 2 + (om - be) ** 2) + al / (al ** 2 + (om + be) ** 2)) - c * ga / (ga ** 2 + om ** 2)
+    A = ainf - (a / (2 * om) * ((om + be) / (al ** 2 + (om + be) ** 2) + (om - be) / (al ** 2 + (om - be) ** 2))
+                - c / (ga ** 2 + om ** 2))
+    t, K = retardation_kernel(om, B[:, None, None], memory_s=90.0, dt_s=0.2, omega_cut=om[-1])
+    est = ogilvie_added_mass_inf(t, K, om, A[:, None, None], (2 * np.pi / 30, 1.6))
+    assert abs(float(est[0, 0]) - ainf) <= 0.005 * np.max(np.abs(A - ainf))
 
 
 def test_database_contract_and_round_trip(coarse_db, tmp_path):

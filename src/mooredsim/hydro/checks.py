@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from mooredsim.hydro.statespace import PASSIVITY_TOLERANCE, frequency_response
+from mooredsim.hydro.statespace import PASSIVITY_TOLERANCE, frequency_response, pole_frequencies
 
 LOG = logging.getLogger("mooredsim.hydro.checks")
 
@@ -150,12 +150,13 @@ def _check_state_space(ds, out, r2_min):
         if r2_min is not None and r2 < r2_min:
             out.append(Finding("warning", f"state-space fit {name}: R² = {r2:.3f} < {r2_min}"))
         if i == j and n:
-            H = frequency_response(A, Bv, Cv, D, om)
+            w = np.union1d(om, pole_frequencies(A)[pole_frequencies(A) <= om.max()]) if len(om) else om
+            H = frequency_response(A, Bv, Cv, D, w)
             bmax = float(ds["radiation_damping"].sel(radiating_dof=dofs[i], influenced_dof=dofs[i]).max())
             bad = np.nonzero(H.real < -PASSIVITY_TOLERANCE * bmax)[0]
             if len(bad):
                 out.append(Finding("warning", f"state-space fit {name} not passive: Re H = {H.real[bad[0]]:.4g} at "
-                                              f"omega = {om[bad[0]]:.4f} rad/s ({len(bad)} frequencies)"))
+                                              f"omega = {w[bad[0]]:.4f} rad/s ({len(bad)} frequencies)"))
 
 
 def raise_on_errors(findings: list[Finding], *, source: str = "database", log: logging.Logger | None = None) -> None:

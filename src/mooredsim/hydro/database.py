@@ -18,7 +18,8 @@ from mooredsim import _env  # noqa: F401
 from mooredsim.conventions import DOFS
 from mooredsim.hydro.checks import UNITS, check_database, raise_on_errors
 from mooredsim.hydro.hull import build_ship_body
-from mooredsim.hydro.retardation import kernel_consistency, retardation_kernel
+from mooredsim.hydro.retardation import (kernel_consistency, ogilvie_added_mass_inf, power_law_tail,
+                                         retardation_kernel)
 from mooredsim.hydro.statespace import fit_coupling, symmetric_couplings
 from mooredsim.hydro.sweep import (finite_depth_wavenumber, first_irregular_frequency, solve_infinite_frequency,
                                    solve_sweep)
@@ -225,35 +226,74 @@ def sweep_options(hydro: dict, sb, g: float) -> tuple[float, float]:
 def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = None) -> xr.Dataset:
     """Retardation functions and state-space fits on top of a sweep; the checked database.
 
-    Reads ``hydro.retardation`` (memory, taper), ``hydro.state_space`` (max order, R²
-    target) and ``simulation.dt_s`` (the step of K(t); 0.2 s when absent).  Cheap compared
-    with the sweep, so the workflow runs it as its own rule: a change of these settings
-    does not rerun Capytaine.
+    Reads ``hydro.retardation`` (memory, taper, tail, added_mass_inf), ``hydro.state_space``
+    (max order, R² target) and ``simulation.dt_s`` (the step of K(t); 0.2 s when absent).
+    Cheap compared with the sweep, so the workflow runs it as its own rule: a change of
+    these settings does not rerun Capytaine.
+
+    K(t) is the cosine transform of B(ω) with, by default (``tail: power_law``), the
+    unresolved part above ``omega_mesh_limit`` replaced by a fitted algebraic tail
+    (:func:`mooredsim.hydro.retardation.power_law_tail`); ``added_mass_inf: ogilvie``
+    (default) replaces A∞ by the value consistent with A(ω) and K(t) over
+    T = 30 s … the mesh limit (:func:`mooredsim.hydro.retardation.ogilvie_added_mass_inf`),
+    keeping the panel model's one as ``added_mass_inf_panel``.
     """
     log = log or LOG
     t0 = time.perf_counter()
     hydro = cfg["hydro"]
+    ret = hydro["retardation"]
     ds = sweep.copy()
+    if "added_mass_inf_panel" in ds:  # a database rebuilt: start again from the panel model's A∞
+        ds["added_mass_inf"] = ds["added_mass_inf_panel"].copy()
     for v in ("retardation_kernel", "ss_A", "ss_B", "ss_C", "ss_D", "ss_order", "ss_r2", "ss_radiating",
-              "ss_influenced"):
+              "ss_influenced", "added_mass_inf_panel", "kernel_tail_exponent"):
         if v in ds:
             ds = ds.drop_vars(v)
     ds = ds.drop_dims([d for d in ("time_lag", "coupling", "ss_row", "ss_col") if d in ds.dims])
     omega = ds["omega"].values
     Bv = ds["radiation_damping"].transpose("omega", "radiating_dof", "influenced_dof").values
-    mem = float(hydro["retardation"]["memory_s"])
+    mem = float(ret["memory_s"])
     dt_k = float(cfg.get("simulation", {}).get("dt_s", 0.2))
+    tail = str(ret.get("tail", "none"))
+    if tail not in ("power_law", "none"):
+        raise ValueError(f"hydro.retardation.tail must be 'power_law' or 'none', got {tail!r}")
+    ainf_mode = str(ret.get("added_mass_inf", "panel"))
+    if ainf_mode not in ("ogilvie", "panel"):
+        raise ValueError(f"hydro.retardation.added_mass_inf must be 'ogilvie' or 'panel', got {ainf_mode!r}")
+    omega_lim = float(ds.attrs.get("omega_mesh_limit", np.inf))
+    dofs = list(ds["radiating_dof"].values)
+    rd = ("radiating_dof", "influenced_dof")
+    if tail == "power_law" and omega_lim < omega[-1]:
+        Bv, p = power_law_tail(omega, Bv, omega_lim)
+        ds["kernel_tail_exponent"] = (rd, p, {"units": "1", "long_name": "exponent p of the damping tail "
+                                                                        "B_m (omega_m/omega)^p above omega_mesh_limit"})
+        log.info("damping above the mesh limit %.3f rad/s replaced by power-law tails (diagonal p = %s)", omega_lim,
+                 ", ".join(f"{d} {p[k, k]:.2f}" for k, d in enumerate(dofs)))
     # B is used up to the last frequency (cutting it at the mesh limit loses the slowly
     # decaying sway/yaw damping: measured A–K inconsistency 5 % instead of 1 %), rolled off
     # over the last 20 % of the band
     omega_cut = float(omega[-1])
-    t, K = retardation_kernel(omega, Bv, memory_s=mem, dt_s=dt_k, taper=hydro["retardation"].get("taper", "cosine"),
+    t, K = retardation_kernel(omega, Bv, memory_s=mem, dt_s=dt_k, taper=ret.get("taper", "cosine"),
                               omega_cut=omega_cut)
     ds = ds.assign_coords(time_lag=("time_lag", t))
     ds["retardation_kernel"] = (("time_lag", "radiating_dof", "influenced_dof"), K)
+    if ainf_mode == "ogilvie":
+        band = (2 * np.pi / 30.0, min(omega_lim, float(omega[-1])))
+        A = ds["added_mass"].transpose("omega", "radiating_dof", "influenced_dof").values
+        ds["added_mass_inf_panel"] = ds["added_mass_inf"].copy()
+        ds["added_mass_inf_panel"].attrs.update(long_name="A_inf of the panel model (Capytaine omega = inf)")
+        ainf = ogilvie_added_mass_inf(t, K, omega, A, band)
+        ds["added_mass_inf"] = (rd, ainf, {"long_name": "A_inf consistent with A(omega) and K(t) (Ogilvie 1964)"})
+        ds.attrs["added_mass_inf_band"] = np.asarray(band)
+        rel = {d: (ainf[k, k] - float(ds["added_mass_inf_panel"].values[k, k])) /
+               float(np.max(np.abs(A[(omega >= band[0]) & (omega <= band[1]), k, k]))) for k, d in enumerate(dofs)}
+        log.info("A_inf from Ogilvie's relation over %.3f-%.3f rad/s; minus the panel A_inf, / max A: %s", *band,
+                 ", ".join(f"{d} {100 * v:+.1f} %" for d, v in rel.items()))
+    ds.attrs["added_mass_inf_source"] = ainf_mode
+    ds.attrs["kernel_tail"] = tail
     _add_state_space(ds, hydro, log)
     ds = _units(ds)
-    ds.attrs.update(omega_cut_kernel=omega_cut, memory_s=mem, taper=str(hydro["retardation"].get("taper", "cosine")))
+    ds.attrs.update(omega_cut_kernel=omega_cut, memory_s=mem, taper=str(ret.get("taper", "cosine")))
     cons = kernel_consistency(ds)
     ds.attrs["kernel_consistency_max"] = float(cons.max())
     ds.attrs["kernel_consistency_dof"] = str(cons["dof"].values[int(np.argmax(cons.values))])
@@ -279,7 +319,8 @@ def _add_state_space(ds: xr.Dataset, hydro: dict, log) -> None:
     order = np.zeros(n, dtype=int)
     r2 = np.zeros(n)
     for c, (i, j) in enumerate(pairs):
-        f = fit_coupling(t, K[:, i, j], max_order=max_order, r2_min=r2_min)
+        f = fit_coupling(t, K[:, i, j], max_order=max_order, r2_min=r2_min, passive=(i == j),
+                         omega_max=float(ds["omega"].values[-1]))
         o = f["order"]
         sA[c, :o, :o], sB[c, :o], sC[c, :o], sD[c] = f["A"], f["B"], f["C"], f["D"]
         order[c], r2[c] = o, f["r2"]

@@ -69,6 +69,71 @@ def frequency_window(omega, omega_cut: float) -> np.ndarray:
     return w
 
 
+def power_law_tail(omega, damping, omega_from: float):
+    """B(ω) with its unresolved part replaced by a power-law tail (same units as ``damping``).
+
+    Above ``omega_from`` (the mesh's highest resolved frequency, Capytaine's criterion
+    λ ≥ 8 × the largest panel radius: ``omega_mesh_limit``) the panel damping is noise —
+    isolated spikes of ±5–12 % of max B_ii and sign changes on the default mesh
+    (docs/hydro.md) — yet the energy there matters: cutting B at the mesh limit raised
+    the A–K inconsistency of the slowly decaying sway and yaw damping to 5–8 %, and the
+    spikes set the fitted state-space models' R² (Surge–Heave 0.90, Heave–Pitch 0.98 on
+    the default database).  Each element is continued from its last resolved value
+    ``B_m`` at ``ω_m`` as ``B_m (ω_m/ω)^p``: an algebraic decay to 0 (B → 0 as ω → ∞ is
+    what makes K(0) = (2/π)∫B dω finite, Ogilvie 1964), with the exponent p ∈ [0.5, 10]
+    fitted by least squares to the unresolved values, so the tail keeps their mean level
+    but none of their spikes.  The decay law is an assumption of this project (measured
+    effect in docs/hydro.md); the stored ``radiation_damping`` is not changed.
+
+    Returns ``(B_tail, p)``: ``B_tail`` of the shape of ``damping``, ``p`` of its trailing
+    shape (NaN where nothing was replaced).
+    """
+    omega = np.asarray(omega, dtype=float)
+    B = np.array(damping, dtype=float, copy=True)
+    shape = B.shape[1:]
+    flat = B.reshape(len(omega), -1)
+    p_out = np.full(flat.shape[1], np.nan)
+    above = omega > omega_from
+    if not above.any() or above.all():
+        return B, p_out.reshape(shape)
+    im = int(np.nonzero(~above)[0][-1])
+    ps = np.arange(0.5, 10.0 + 1e-9, 0.05)
+    shape_p = (omega[im] / omega[above])[None, :] ** ps[:, None]  # (n_p, n_above)
+    for c in range(flat.shape[1]):
+        bm = flat[im, c]
+        if bm == 0.0:
+            continue
+        err = np.sum((flat[above, c][None, :] - bm * shape_p) ** 2, axis=1)
+        k = int(np.argmin(err))
+        p_out[c] = ps[k]
+        flat[above, c] = bm * shape_p[k]
+    return flat.reshape(B.shape), p_out.reshape(shape)
+
+
+def ogilvie_added_mass_inf(t, K, omega, added_mass, band):
+    """A∞ consistent with A(ω) and K(t): the mean over ``band`` (rad/s, (lo, hi)) of
+    Ogilvie's (1964) ``A(ω) + (1/ω)∫K(t) sin ωt dt`` (exactly A∞ at every ω for exact data),
+    symmetrised (reciprocity).  ``K`` (n_t, 6, 6), ``added_mass`` (n_ω, 6, 6); units of A.
+
+    Capytaine's ω = ∞ solution at finite depth is not consistent with its
+    finite-frequency ones: measured on the coarse hull (docs/hydro.md), the Ogilvie value
+    exceeds the panel A∞ by 7 % in heave at 22.9 m depth but agrees within 1.2 % in deep
+    water (at finite depth the ω = ∞ Green function uses the python Prony decomposition —
+    the fortran one refuses ω = ∞ — while the finite frequencies use the fortran one;
+    Capytaine's own docstring says the two "do not always give the exact same result").
+    The Cummins model needs the A∞ that, with its K(t), reproduces the panel model's
+    A(ω) in the wave band.
+    """
+    omega = np.asarray(omega, float)
+    sel = (omega >= band[0]) & (omega <= band[1])
+    if sel.sum() < 2:
+        raise ValueError(f"ogilvie_added_mass_inf: fewer than 2 frequencies in the band {band} rad/s")
+    A = np.asarray(added_mass, float)[sel]
+    AK0 = added_mass_from_kernel(t, K, omega[sel], np.zeros(A.shape[1:]))
+    Ainf = np.mean(A - AK0, axis=0)
+    return 0.5 * (Ainf + Ainf.T)
+
+
 def retardation_kernel(omega, damping, *, memory_s: float, dt_s: float = 0.2, taper: str = "cosine",
                        omega_cut: float | None = None):
     """K(t) on ``t = 0, dt, …, memory_s`` from B(ω).
