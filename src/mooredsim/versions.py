@@ -6,7 +6,7 @@ strings reruns exactly the jobs whose results it changes.  Bump a version when a
 change alters numbers (physics, numerics, defaults); do not bump it for refactors.
 """
 
-HYDRO = "2"  # hull mesh, Capytaine sweep, retardation functions, state-space fits
+HYDRO = "3"  # hull mesh, Capytaine sweep, retardation functions (damping tail, Ogilvie A_inf), state-space fits (LS residues, passivity)
 FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
 SOLVER = "4"  # Cummins integrator (verlet default since 3), lines, fenders, effects (inline fender tanh since 4)
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics
