@@ -59,6 +59,7 @@ def coarse_db(study_cfg):
     cfg = coarse_config(study_cfg)
     deps = {k: cfg[k] for k in ("ship", "hydro", "constants")}
     deps["depth"] = cfg["berth"]["depth_lwl_m"]
+    deps["dt_s"] = cfg.get("simulation", {}).get("dt_s")  # the step of K(t) (add_memory)
     deps["version"] = versions.HYDRO
     key = hashlib.sha256(json.dumps(deps, sort_keys=True, default=str).encode()).hexdigest()[:16]
     cache = Path(os.environ.get("NUMBA_CACHE_DIR", Path.home() / ".cache")).parent / "test-databases"

@@ -333,7 +333,7 @@ def _add_state_space(ds: xr.Dataset, hydro: dict, log) -> None:
     ds["ss_radiating"] = (("coupling",), np.array([p[0] for p in pairs], dtype=int), {"units": "1"})
     ds["ss_influenced"] = (("coupling",), np.array([p[1] for p in pairs], dtype=int), {"units": "1"})
     dofs = ds["radiating_dof"].values
-    ds = ds.assign_coords(coupling=("coupling", [f"{dofs[i]}-{dofs[j]}" for i, j in pairs]))
+    ds.coords["coupling"] = ("coupling", [f"{dofs[i]}-{dofs[j]}" for i, j in pairs])  # in place: ds is the caller's
     log.info("state-space fits: %s", ", ".join(f"{dofs[i]}-{dofs[j]} n={o} R2={r:.3f}"
                                                for (i, j), o, r in zip(pairs, order, r2)))
 

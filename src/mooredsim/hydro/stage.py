@@ -48,13 +48,16 @@ def memory_file(sweep: str, cfg: dict, output: str, *, log_file: str | None = No
 
 
 def summary_file(database: str, output: str, *, log_file: str | None = None) -> dict:
-    """Write the stage summary JSON: panels, run time, natural periods, largest A–K inconsistency."""
+    """Write the stage summary JSON: panels, run time, natural periods, largest A–K inconsistency,
+    state-space fit quality and the solver's radiation state count."""
     log = setup_logging(log_file)
     from mooredsim.hydro.database import load_database
     from mooredsim.hydro.rao import natural_periods
 
     ds = load_database(database)
     tn = natural_periods(ds)
+    order = ds["ss_order"].values
+    off = ds["ss_radiating"].values != ds["ss_influenced"].values
     out = {
         "n_panels": int(ds.attrs["n_panels"]), "n_lid_panels": int(ds.attrs["n_lid_panels"]),
         "run_time_s": float(ds.attrs["run_time_s"]),
@@ -65,6 +68,9 @@ def summary_file(database: str, output: str, *, log_file: str | None = None) -> 
         "kernel_consistency_dof": str(ds.attrs["kernel_consistency_dof"]),
         "omega_mesh_limit_rad_s": float(ds.attrs["omega_mesh_limit"]),
         "state_space_min_r2": float(ds["ss_r2"].min()), "state_space_max_order": int(ds["ss_order"].max()),
+        # radiation states of the time-domain solver: an off-diagonal fit runs twice (K_ij = K_ji)
+        "state_space_solver_states": int(order.sum() + order[off].sum()),
+        "added_mass_inf_source": str(ds.attrs.get("added_mass_inf_source", "panel")),
         "mesh_hash": str(ds.attrs["mesh_hash"]), "capytaine_version": str(ds.attrs["capytaine_version"]),
     }
     write_json(out, output)
