@@ -13,6 +13,9 @@ Prints ``name=value`` lines:
 ``fraction_catalog_wall_s`` / ``fraction_skill_wall_s``: wall time of ``snakemake
                            catalog`` / ``snakemake skill`` on that fraction with ``--cores 2``
                            (0 when the outputs of a kept directory were up to date);
+``fraction_controller_cpu_s``: CPU seconds of the Snakemake controller process itself
+                           during ``snakemake catalog`` on the fraction (its jobs excluded;
+                           ``/proc/<pid>/stat``), start-up and DAG included;
 ``forcing_job_cpu_s``      CPU seconds of one ``catalog_forcing`` job (one hour, 3 seeds):
                            start-up + synthesis, from the file's attributes;
 ``job_startup_cpu_s``      CPU seconds of a ``catalog_job`` before its first line of work
@@ -77,14 +80,36 @@ CONFIG = ROOT / "config" / "config.yaml"
 FULL_CONFIGS, FULL_HOURS, FULL_JOBS = 648, 32, 162
 
 
-def snakemake(args, workdir, configfiles, timeout=7200):
+def snakemake(args, workdir, configfiles, timeout=7200, *, cpu=None):
+    """Run snakemake; return (wall s, stdout).  With ``cpu`` (a dict), ``cpu["controller_s"]``
+    receives the controller process's own CPU seconds (user + system, its jobs excluded),
+    read from ``/proc/<pid>/stat`` until it exits."""
+    import os
+
     cmd = [sys.executable, "-m", "snakemake", *args, "-s", str(ROOT / "Snakefile"), "-d", str(workdir),
            "--workflow-profile", "none", "--configfile", *[str(c) for c in configfiles]]
     t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True)
+        tck, own = os.sysconf("SC_CLK_TCK"), 0.0
+        while proc.poll() is None:
+            try:
+                fields = Path(f"/proc/{proc.pid}/stat").read_text().rsplit(")", 1)[1].split()
+                own = (int(fields[11]) + int(fields[12])) / tck
+            except (OSError, IndexError, ValueError):
+                pass
+            if time.perf_counter() - t0 > timeout:
+                proc.kill()
+                raise RuntimeError(f"snakemake timed out after {timeout} s: {' '.join(cmd)}")
+            time.sleep(0.2)
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read(), err.read()
     if proc.returncode != 0:
-        raise RuntimeError(f"snakemake failed: {' '.join(cmd)}\n{proc.stderr[-3000:]}")
-    return time.perf_counter() - t0, proc.stdout
+        raise RuntimeError(f"snakemake failed: {' '.join(cmd)}\n{stderr[-3000:]}")
+    if cpu is not None:
+        cpu["controller_s"] = own
+    return time.perf_counter() - t0, stdout
 
 
 def main(argv=None) -> int:
@@ -125,12 +150,14 @@ def main(argv=None) -> int:
     if not (camp / "forcing.csv").exists():
         write_measurements(cfg, hydro, hours, camp, find_row, find_hour, physics_config, simulate_run)
     warm_caches(cfg, hydro)
-    t_cat, _ = snakemake(["catalog", "--cores", "2"], work, [CONFIG, over])
+    ctl: dict = {}
+    t_cat, _ = snakemake(["catalog", "--cores", "2"], work, [CONFIG, over], cpu=ctl)
     t_sk, _ = snakemake(["skill", "--cores", "2"], work, [CONFIG, over])
     n_runs = len(ids) * len(hours) * len(cfg["simulation"]["seeds"])
     print(f"fraction_runs={n_runs}")
     print(f"fraction_catalog_wall_s={t_cat:.1f}")
     print(f"fraction_skill_wall_s={t_sk:.1f}")
+    print(f"fraction_controller_cpu_s={ctl.get('controller_s', 0.0):.2f}")
     res = work / "results"
     stores = sorted((res / "catalog" / "all").glob("*.zarr"))
     attrs = [open_store(p).attrs for p in stores]
