@@ -257,3 +257,40 @@ def test_inline_tanh_matches_libm_within_3_ulp():
     n = x.size // 2
     assert np.array_equal(out[n:], -out[:n])
     assert np.all(out[np.abs(x) > 19.1] == np.sign(x[np.abs(x) > 19.1]))
+
+
+def test_scalar_force_path_equals_array_path_bit_for_bit():
+    """The integrator's scalar path (kernel.mechanical_force_pre: rotation_scalars, ω and
+    Tmᵀ from R's first column and (−sin ψ, cos ψ), lines_sum_scalar / fenders_sum_scalar)
+    gives the generalised force, tensions and reactions of the array path
+    (kernel.mechanical_force: rotation_matrices into R/Tm arrays, lines_sum, fenders_sum,
+    add_generalised) to the last bit (tolerance 0: same products in the same order), at
+    small angles (Taylor sincos) and large ones (libm), fenders in and out of contact with
+    hysteresis and friction."""
+    from mooredsim.mooring.lines import curve_slopes, line_tables
+    from mooredsim.solver.kernel import hydrostatic_force, mechanical_force, mechanical_force_pre
+
+    sa = system_arrays(ship_system(hysteresis=0.15, mu=0.25))
+    l_inv, l_sq, l_slope = line_tables(sa["L0"], sa["l_strain"], sa["l_tension"])
+    f_slope = curve_slopes(sa["f_defl"], sa["f_reac"])
+    F0, C0 = np.zeros((1, 6)), np.zeros((6, 6))
+    rng = np.random.default_rng(7)
+    n_contact = 0
+    for k in range(400):
+        ang = 0.01 if k % 2 else 0.3
+        q = sa["x_ref"] + np.concatenate([rng.uniform(-1.5, 1.5, 3), rng.uniform(-ang, ang, 3)])
+        v = np.concatenate([rng.uniform(-0.5, 0.5, 3), rng.uniform(-0.05, 0.05, 3)])
+        R, Tm = np.zeros((3, 3)), np.zeros((3, 3))
+        fa, Ta, Ra = np.zeros(6), np.zeros(sa["n_lines"]), np.zeros(sa["n_fenders"])
+        mechanical_force(q, v, F0, 0, C0, sa["x_ref"], sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"],
+                         sa["l_tension"], sa["broken"], sa["f_pos"], sa["half_beam"], sa["f_defl"], sa["f_reac"],
+                         sa["f_h"], sa["f_mu"], sa["v_reg"], R, Tm, Ta, Ra, fa)
+        fs, Ts, Rs = np.zeros(6), np.zeros(sa["n_lines"]), np.zeros(sa["n_fenders"])
+        hydrostatic_force(F0, 0, C0, q, sa["x_ref"], False, fs)
+        mechanical_force_pre(q, v, sa["fair_B"], sa["boll_E"], l_inv, l_sq, sa["l_strain"], sa["l_tension"], l_slope,
+                             sa["broken"], sa["f_pos"], sa["half_beam"], sa["f_defl"], sa["f_reac"], f_slope, sa["f_h"],
+                             sa["f_mu"], sa["v_reg"], Ts, Rs, fs)
+        assert np.array_equal(fs, fa), (k, fs - fa)
+        assert np.array_equal(Ts, Ta) and np.array_equal(Rs, Ra), k
+        n_contact += int(np.any(Ra > 0.0))
+    assert 40 <= n_contact <= 360, n_contact  # both regimes sampled

@@ -105,7 +105,25 @@ def fenders_sum_pre(pos, vel, R, Tm, fpos_E, half_beam, defl, reac, slope, hyst,
     """Resultant of all fenders: ``(fx, fy, fz, mx, my, mz)``, force (N) and moment about
     G in earth axes (N·m); writes the reactions to ``reac_out`` (N).  ``slope`` the
     segment slopes of the curves (:func:`mooredsim.mooring.lines.curve_slopes`); the
-    other arguments as :func:`fenders_force`.
+    other arguments as :func:`fenders_force`.  :func:`fenders_sum_scalar` with the
+    position, ``R`` and the angular velocity ``ω = Tm η̇`` formed from the arrays.
+    """
+    wx = Tm[0, 0] * vel[3] + Tm[0, 1] * vel[4] + Tm[0, 2] * vel[5]
+    wy = Tm[1, 0] * vel[3] + Tm[1, 1] * vel[4] + Tm[1, 2] * vel[5]
+    wz = Tm[2, 0] * vel[3] + Tm[2, 1] * vel[4] + Tm[2, 2] * vel[5]
+    return fenders_sum_scalar(pos[0], pos[1], pos[2], vel[0], vel[1], vel[2], wx, wy, wz,
+                              R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2], R[2, 0], R[2, 1], R[2, 2],
+                              fpos_E, half_beam, defl, reac, slope, hyst, mu, v_reg, reac_out)
+
+
+@numba.njit(cache=True, inline="always")
+def fenders_sum_scalar(x0, y0, z0, vx0, vy0, vz0, wx, wy, wz, R00, R01, R02, R10, R11, R12, R20, R21, R22,
+                       fpos_E, half_beam, defl, reac, slope, hyst, mu, v_reg, reac_out):
+    """:func:`fenders_sum_pre` with scalars for the CoG position ``(x0, y0, z0)`` (m,
+    earth frame E), its velocity ``(vx0, vy0, vz0)`` (m/s), the angular velocity
+    ``ω = (wx, wy, wz)`` (rad/s, earth axes) and the rotation ``R`` (body→earth, entries
+    ``Rij``), which the generated kernel keeps in registers
+    (:func:`mooredsim.solver.kernel.rotation_scalars`).
 
     A fender out of contact (δ ≤ 0) is left after its deflection alone (two dot
     products); the contact velocity, curve, hysteresis and friction are evaluated only
@@ -118,28 +136,8 @@ def fenders_sum_pre(pos, vel, R, Tm, fpos_E, half_beam, defl, reac, slope, hyst,
     smx = 0.0
     smy = 0.0
     smz = 0.0
-    R00 = R[0, 0]
-    R01 = R[0, 1]
-    R02 = R[0, 2]
-    R10 = R[1, 0]
-    R11 = R[1, 1]
-    R12 = R[1, 2]
-    R20 = R[2, 0]
-    R21 = R[2, 1]
-    R22 = R[2, 2]
-    x0 = pos[0]
-    y0 = pos[1]
-    z0 = pos[2]
     cby = -half_beam
     inv_vreg = 1.0 / v_reg
-    # ω = Tm η̇ (earth axes), the same for every fender: formed once here (the compiler
-    # cannot hoist it out of the loop, as the reaction stores may alias Tm and vel)
-    wx = Tm[0, 0] * vel[3] + Tm[0, 1] * vel[4] + Tm[0, 2] * vel[5]
-    wy = Tm[1, 0] * vel[3] + Tm[1, 1] * vel[4] + Tm[1, 2] * vel[5]
-    wz = Tm[2, 0] * vel[3] + Tm[2, 1] * vel[4] + Tm[2, 2] * vel[5]
-    vx0 = vel[0]
-    vy0 = vel[1]
-    vz0 = vel[2]
     for j in range(n):
         dxg = fpos_E[j, 0] - x0
         dyg = fpos_E[j, 1] - y0

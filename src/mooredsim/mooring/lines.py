@@ -144,6 +144,21 @@ def add_generalised(Tm, fx, fy, fz, mx, my, mz, f_out):
     f_out[5] += Tm[0, 2] * mx + Tm[1, 2] * my + Tm[2, 2] * mz
 
 
+@numba.njit(cache=True, inline="always")
+def add_generalised_scalar(R00, R10, R20, sp, cp, fx, fy, fz, mx, my, mz, f_out):
+    """:func:`add_generalised` with ``Tm`` given by its non-trivial entries: first column
+    ``(R00, R10, R20)`` (``Rz Ry x̂``, equal to R's first column), second ``(−sin ψ,
+    cos ψ, 0)``, third ``ẑ`` (:func:`mooredsim.solver.kernel.rotation_scalars`).  The
+    zero and unit entries are multiplied as in :func:`add_generalised` (no fast-math, so
+    ``0.0 * m`` is kept and the sums are those of the array form to the last bit)."""
+    f_out[0] += fx
+    f_out[1] += fy
+    f_out[2] += fz
+    f_out[3] += R00 * mx + R10 * my + R20 * mz
+    f_out[4] += (-sp) * mx + cp * my + 0.0 * mz
+    f_out[5] += 0.0 * mx + 0.0 * my + 1.0 * mz
+
+
 @numba.njit(cache=True)
 def curve_slopes(xs, ys):
     """Segment slopes ``(ys[i, k+1] − ys[i, k]) / (xs[i, k+1] − xs[i, k])`` of a set of
@@ -187,7 +202,21 @@ def lines_sum_pre(pos, R, fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope,
     """Resultant of all intact lines: ``(fx, fy, fz, mx, my, mz)``, force (N) and moment
     about G in earth axes (N·m); writes the tensions to ``tens_out`` (N, 0 when slack or
     broken).  ``inv_L0``, ``L0_sq``, ``slope`` from :func:`line_tables`; the other
-    arguments as :func:`lines_force`.
+    arguments as :func:`lines_force`.  :func:`lines_sum_scalar` with ``pos`` and ``R``
+    read from their arrays (same arithmetic, same result to the last bit).
+    """
+    return lines_sum_scalar(pos[0], pos[1], pos[2], R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2],
+                            R[2, 0], R[2, 1], R[2, 2], fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope,
+                            broken, tens_out)
+
+
+@numba.njit(cache=True, inline="always")
+def lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
+                     fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope, broken, tens_out):
+    """:func:`lines_sum_pre` with the CoG position ``(x0, y0, z0)`` (m, earth frame E) and
+    the rotation ``R = Rz Ry Rx`` (body→earth, entries ``Rij``) as scalars, so that the
+    generated kernel keeps them in registers from :func:`mooredsim.solver.kernel.
+    rotation_scalars` instead of a store to and a load from a work array per step.
 
     The tension is the table of the module docstring (:func:`curve_eval`).  A slack line
     is recognised on ``L² ≤ L0²`` before the square root.  Sums are kept in local
@@ -201,18 +230,6 @@ def lines_sum_pre(pos, R, fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope,
     smx = 0.0
     smy = 0.0
     smz = 0.0
-    R00 = R[0, 0]
-    R01 = R[0, 1]
-    R02 = R[0, 2]
-    R10 = R[1, 0]
-    R11 = R[1, 1]
-    R12 = R[1, 2]
-    R20 = R[2, 0]
-    R21 = R[2, 1]
-    R22 = R[2, 2]
-    x0 = pos[0]
-    y0 = pos[1]
-    z0 = pos[2]
     for i in range(n):
         if broken[i]:
             tens_out[i] = 0.0

@@ -71,10 +71,10 @@ def total_force(t, x, v, F_exc, row, Chs, x_ref, fair_B, boll_E, L0, l_strain, l
 @numba.njit(cache=True, inline="always")
 def total_force_pre(t, x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                     broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
-                    R, Tm, tens, reac, f):
+                    tens, reac, f):
     # adds to f, which holds F_exc - C (x - x_ref) (hydrostatic_force, called before)
     mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
-                         broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, R, Tm, tens, reac, f)
+                         broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f)
     effects_force(t, x, v, eff_p, eff_off, f)
 
 
@@ -328,7 +328,7 @@ _FORCE = """\
 hydrostatic_force(F_exc, 2 * n, Chs, {x}, x_ref, blocks, f)
 total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                 broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
-                R, Tm, tens, reac, f)
+                tens, reac, f)
 if rad_mode == 0:
     if blocks:
         memory_feedthrough_blocks({v}, vm_H, muz, mu)
@@ -347,7 +347,7 @@ _STAGE = """\
 hydrostatic_force(F_exc, 2 * n + {c}, Chs, {x}, x_ref, blocks, f)
 total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                 broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
-            R, Tm, tens, reac, f)
+            tens, reac, f)
 if rad_mode == 0:
     memory_modal({z}, {v}, md_f, md_io, mr_f, mr_io, md_D, mu, {dz})
     memory_state_space({z}, {v}, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, mu, {dz})

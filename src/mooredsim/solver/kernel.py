@@ -30,8 +30,8 @@ from __future__ import annotations
 import numba
 import numpy as np
 
-from mooredsim.mooring.fenders import fenders_sum, fenders_sum_pre
-from mooredsim.mooring.lines import add_generalised, lines_sum, lines_sum_pre
+from mooredsim.mooring.fenders import fenders_sum, fenders_sum_scalar
+from mooredsim.mooring.lines import add_generalised, add_generalised_scalar, lines_sum, lines_sum_scalar
 
 
 #: |angle| (rad) below which :func:`sincos` uses its Taylor polynomials
@@ -54,27 +54,44 @@ def sincos(x):
 
 
 @numba.njit(cache=True, inline="always")
-def rotation_matrices(phi, theta, psi, R, Tm):
-    """Fill ``R = Rz(ψ)Ry(θ)Rx(φ)`` (body→earth) and the Euler-rate matrix ``Tm``.
+def rotation_scalars(phi, theta, psi):
+    """``R = Rz(ψ)Ry(θ)Rx(φ)`` (body→earth) as the tuple ``(R00, R01, R02, R10, R11,
+    R12, R20, R21, R22, sin ψ, cos ψ)``; angles in rad.
 
-    ``ω_E = Tm · (φ̇, θ̇, ψ̇)``: columns ``Rz Ry x̂``, ``Rz ŷ``, ``ẑ``.  One :func:`sincos`
-    per angle.
+    The Euler-rate matrix ``Tm`` (``ω_E = Tm · (φ̇, θ̇, ψ̇)``, columns ``Rz Ry x̂``,
+    ``Rz ŷ``, ``ẑ``) follows from these: its first column is R's first column, its
+    second ``(−sin ψ, cos ψ, 0)``, its third ``ẑ`` (:func:`rotation_matrices`).  The
+    generated kernel keeps them as local scalars (registers) rather than in work arrays.
+    One :func:`sincos` per angle.
     """
     sf, cf = sincos(phi)
     st, ct = sincos(theta)
     sp, cp = sincos(psi)
-    R[0, 0] = cp * ct
-    R[0, 1] = cp * st * sf - sp * cf
-    R[0, 2] = cp * st * cf + sp * sf
-    R[1, 0] = sp * ct
-    R[1, 1] = sp * st * sf + cp * cf
-    R[1, 2] = sp * st * cf - cp * sf
-    R[2, 0] = -st
-    R[2, 1] = ct * sf
-    R[2, 2] = ct * cf
-    Tm[0, 0] = cp * ct
-    Tm[1, 0] = sp * ct
-    Tm[2, 0] = -st
+    return (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
+            sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
+            -st, ct * sf, ct * cf, sp, cp)
+
+
+@numba.njit(cache=True, inline="always")
+def rotation_matrices(phi, theta, psi, R, Tm):
+    """Fill ``R = Rz(ψ)Ry(θ)Rx(φ)`` (body→earth) and the Euler-rate matrix ``Tm``.
+
+    ``ω_E = Tm · (φ̇, θ̇, ψ̇)``: columns ``Rz Ry x̂``, ``Rz ŷ``, ``ẑ``; the entries of
+    :func:`rotation_scalars`.
+    """
+    R00, R01, R02, R10, R11, R12, R20, R21, R22, sp, cp = rotation_scalars(phi, theta, psi)
+    R[0, 0] = R00
+    R[0, 1] = R01
+    R[0, 2] = R02
+    R[1, 0] = R10
+    R[1, 1] = R11
+    R[1, 2] = R12
+    R[2, 0] = R20
+    R[2, 1] = R21
+    R[2, 2] = R22
+    Tm[0, 0] = R00
+    Tm[1, 0] = R10
+    Tm[2, 0] = R20
     Tm[0, 1] = -sp
     Tm[1, 1] = cp
     Tm[2, 1] = 0.0
@@ -166,8 +183,7 @@ def hydrostatic_force(F_exc, row, Chs, x, x_ref, blocks, f):
 
 @numba.njit(cache=True, inline="always")
 def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope, broken,
-                         f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg,
-                         R, Tm, tens, reac, f):
+                         f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f):
     """The integrator's form of :func:`mechanical_force`: **adds** the lines and fenders
     to ``f``, which holds ``F_exc[row] − C (x − x_ref)`` from :func:`hydrostatic_force`
     (the generated kernel calls both; same arithmetic as :func:`mechanical_force`, so the
@@ -175,17 +191,39 @@ def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension,
     :func:`mooredsim.mooring.lines.line_tables` and the fender curve slopes
     (:func:`mooredsim.mooring.lines.curve_slopes`) precomputed.
 
+    Scalar replacement: the position, velocity, the rotation and ``ω = Tm η̇`` are read
+    or formed once into local scalars (:func:`rotation_scalars`) and handed to
+    :func:`~mooredsim.mooring.lines.lines_sum_scalar` /
+    :func:`~mooredsim.mooring.fenders.fenders_sum_scalar` /
+    :func:`~mooredsim.mooring.lines.add_generalised_scalar`, all inlined, so no rotation
+    or Euler-rate matrix goes through memory; the products are those of the array form
+    (``Tm``'s zero and unit entries multiplied as there), bit-identical.
+
     The excitation and the stiffness are not arguments here: CPython compiles a call
     with more than 30 positional arguments as ``f(*args)`` (its stack-use guideline),
     which numba cannot inline ("Calling a closure with *args is unsupported"); the
-    generated ``total_force_pre`` stays at 27.
+    generated ``total_force_pre`` stays at 25.
     """
-    rotation_matrices(x[3], x[4], x[5], R, Tm)
-    lx, ly, lz, lmx, lmy, lmz = lines_sum_pre(x, R, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
-                                              broken, tens)
-    fx, fy, fz, fmx, fmy, fmz = fenders_sum_pre(x, v, R, Tm, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu,
-                                                v_reg, reac)
-    add_generalised(Tm, lx + fx, ly + fy, lz + fz, lmx + fmx, lmy + fmy, lmz + fmz, f)
+    x0 = x[0]
+    y0 = x[1]
+    z0 = x[2]
+    R00, R01, R02, R10, R11, R12, R20, R21, R22, sp, cp = rotation_scalars(x[3], x[4], x[5])
+    lx, ly, lz, lmx, lmy, lmz = lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
+                                                 fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
+                                                 broken, tens)
+    v3 = v[3]
+    v4 = v[4]
+    v5 = v[5]
+    # ω = Tm η̇ with Tm = [[R00, −sψ, 0], [R10, cψ, 0], [R20, 0, 1]], products as in
+    # fenders_sum_pre (the zero and unit entries kept: bit-identical without fast-math)
+    wx = R00 * v3 + (-sp) * v4 + 0.0 * v5
+    wy = R10 * v3 + cp * v4 + 0.0 * v5
+    wz = R20 * v3 + 0.0 * v4 + 1.0 * v5
+    fx, fy, fz, fmx, fmy, fmz = fenders_sum_scalar(x0, y0, z0, v[0], v[1], v[2], wx, wy, wz,
+                                                   R00, R01, R02, R10, R11, R12, R20, R21, R22,
+                                                   f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg,
+                                                   reac)
+    add_generalised_scalar(R00, R10, R20, sp, cp, lx + fx, ly + fy, lz + fz, lmx + fmx, lmy + fmy, lmz + fmz, f)
 
 
 @numba.njit(cache=True, inline="always")
