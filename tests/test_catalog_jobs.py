@@ -215,4 +215,7 @@ def test_job_database_load_does_not_scan_the_xarray_backends(coarse_db, tmp_path
     back = load_database(path)
     assert set(back.data_vars) == set(coarse_db.data_vars)
     for name in coarse_db.data_vars:
-        assert np.array_equal(back[name].values, coarse_db[name].values), name
+        a, b = back[name].values, coarse_db[name].values
+        # NaN entries (e.g. a damping-tail exponent of an uncoupled pair) round-trip as NaN
+        nan_ok = np.issubdtype(a.dtype, np.inexact) and np.issubdtype(b.dtype, np.inexact)
+        assert np.array_equal(a, b, equal_nan=nan_ok), name
