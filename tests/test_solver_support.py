@@ -1,4 +1,5 @@
-"""Builders shared by the solver tests (no tests here): a ship-like mooring system.
+"""Builders shared by the solver tests: a ship-like mooring system; and the tests of the
+run's support code (the output Dataset).
 
 Geometry loosely follows the study case (docs/conventions.md): berth line y_E = 0,
 ship CoG at rest half a beam off it, lines from deck fairleads to pier bollards behind
@@ -9,6 +10,7 @@ catalogue and guideline ranges).  Values are round numbers, not the calibrated s
 from __future__ import annotations
 
 import numpy as np
+import xarray as xr
 
 from mooredsim.mooring.system import MooringSystem
 
@@ -51,3 +53,66 @@ def ship_system(*, n_lines=9, n_fenders=5, mbl=6.0e5, pretension=4.0e4, hysteres
         fender_reaction=np.tile(SPC_REAC, (n_fenders, 1)),
         fender_hysteresis=np.full(n_fenders, hysteresis), fender_mu=np.full(n_fenders, mu),
     )
+
+
+def _reference_output_dataset(dt, motion, velocity, acc, tension, reaction, broken, x_eq, names, fnames, attrs):
+    """The output Dataset as ``run_system`` built it directly before the cached template
+    (commit 16763f5), kept as the reference."""
+    from mooredsim.solver.radiation import DOFS
+
+    t = np.arange(motion.shape[0]) * dt
+    return xr.Dataset(
+        {
+            "motion": (("time", "dof"), motion, {"units": "m, m, m, rad, rad, rad",
+                                                 "long_name": "CoG position in E and Tait-Bryan angles"}),
+            "velocity": (("time", "dof"), velocity, {"units": "m/s, m/s, m/s, rad/s, rad/s, rad/s"}),
+            "acceleration_sensor": (("time", "axis"), acc, {"units": "m/s2",
+                                                            "long_name": "sensor acceleration, body axes, gravity removed"}),
+            "line_tension": (("time", "line"), tension, {"units": "N"}),
+            "fender_reaction": (("time", "fender"), reaction, {"units": "N"}),
+            "line_broken_time": (("line",), broken, {"units": "s"}),
+            "equilibrium": (("dof",), x_eq, {"units": "m, m, m, rad, rad, rad"}),
+        },
+        coords={"time": ("time", t, {"units": "s"}), "dof": list(DOFS), "axis": ["x", "y", "z"],
+                "line": list(names), "fender": list(fnames)},
+        attrs=attrs,
+    )
+
+
+def _output_arrays(rng, n, nl, nf):
+    return (rng.normal(size=(n, 6)), rng.normal(size=(n, 6)), rng.normal(size=(n, 3)), rng.normal(size=(n, nl)),
+            rng.normal(size=(n, nf)), np.where(rng.random(nl) < 0.5, np.nan, rng.normal(size=nl)), rng.normal(size=6))
+
+
+def test_output_dataset_from_cached_template_is_identical_to_direct_construction():
+    """Property: ``run.output_dataset`` (coordinates from a cached template) gives the
+    same Dataset as the direct ``xr.Dataset`` construction — variables, dims, coords,
+    indexes, attrs, dtypes (``xr.testing.assert_identical``, exact) — for several time
+    grids and name sets hitting and missing the cache, takes the arrays without copy, and
+    the runs sharing a template share no mutable attrs."""
+    from mooredsim.solver.run import output_dataset
+
+    rng = np.random.default_rng(3)
+    cases = [(0.2, 101, ["L1", "L2", "L3"], ["F01", "F02"]), (0.1, 57, ["H1"], ["F01", "F02", "F03"]),
+             (0.2, 101, ["L1", "L2", "L3"], ["F01", "F02"]), (0.2, 101, ["A", "B", "C"], ["F01", "F02"]),
+             (0.2, 40, [], ["F01"])]
+    seen = []
+    for dt, n, names, fnames in cases:
+        arrays = _output_arrays(rng, n, len(names), len(fnames))
+        attrs = {"failed": bool(rng.random() < 0.5), "failure_reason": "", "dt_s": dt, "ramp_s": 300.0,
+                 "radiation": "state_space", "integrator": "verlet", "state_effects": "",
+                 "sensor_B_m": rng.normal(size=3)}
+        ref = _reference_output_dataset(dt, *arrays, names, fnames, dict(attrs))
+        ds = output_dataset(dt, *arrays, names, fnames, dict(attrs))
+        xr.testing.assert_identical(ds, ref)
+        for name, arr in zip(("motion", "velocity", "acceleration_sensor", "line_tension", "fender_reaction",
+                              "line_broken_time", "equilibrium"), arrays):
+            assert ds[name].values is arr, name
+        seen.append(ds)
+    # the first and third case share a template: attrs edited on one run stay there
+    seen[0]["motion"].attrs["units"] = "changed"
+    seen[0].attrs["failed"] = "changed"
+    seen[0]["time"].attrs["units"] = "changed"
+    assert seen[2]["motion"].attrs["units"] == "m, m, m, rad, rad, rad"
+    assert seen[2].attrs["failed"] != "changed"
+    assert seen[2]["time"].attrs["units"] == "s"

@@ -23,6 +23,7 @@ the campaign sensor model adds the gravity leak through roll and pitch);
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 from dataclasses import dataclass, field
 
@@ -274,6 +275,57 @@ def integrate(mod, model: Model, F_exc, sa, x0, v0, eff_p, eff_off, max_trans, m
     raise ValueError(f"simulation.integrator: expected one of {INTEGRATORS}, got {which!r}")
 
 
+#: (name, dims, attrs) of the data variables of a run's output Dataset, in order
+_OUTPUT_VARS = (
+    ("motion", ("time", "dof"), {"units": "m, m, m, rad, rad, rad",
+                                 "long_name": "CoG position in E and Tait-Bryan angles"}),
+    ("velocity", ("time", "dof"), {"units": "m/s, m/s, m/s, rad/s, rad/s, rad/s"}),
+    ("acceleration_sensor", ("time", "axis"), {"units": "m/s2",
+                                               "long_name": "sensor acceleration, body axes, gravity removed"}),
+    ("line_tension", ("time", "line"), {"units": "N"}),
+    ("fender_reaction", ("time", "fender"), {"units": "N"}),
+    ("line_broken_time", ("line",), {"units": "s"}),
+    ("equilibrium", ("dof",), {"units": "m, m, m, rad, rad, rad"}),
+)
+
+
+@functools.lru_cache(maxsize=32)
+def _output_template(n_time: int, dt: float, line_names: tuple, fender_names: tuple) -> xr.Dataset:
+    """An output Dataset with the coordinates (``time = k dt``, s, k < ``n_time``; dof,
+    axis, line, fender) and the variables' dims and attrs, its data zero-memory NaN
+    placeholders (``np.broadcast_to``), built once per (time grid, names): the
+    coordinate indexes (pandas) are shared, read-only, by every run with that key."""
+    t = np.arange(n_time) * dt
+    t.flags.writeable = False
+    nl, nf = len(line_names), len(fender_names)
+    sizes = {"time": n_time, "dof": len(DOFS), "axis": 3, "line": nl, "fender": nf}
+    data = {name: (dims, np.broadcast_to(np.nan, tuple(sizes[d] for d in dims)), attrs)
+            for name, dims, attrs in _OUTPUT_VARS}
+    return xr.Dataset(data, coords={"time": ("time", t, {"units": "s"}), "dof": list(DOFS), "axis": ["x", "y", "z"],
+                                    "line": list(line_names), "fender": list(fender_names)})
+
+
+def output_dataset(dt, motion, velocity, acceleration_sensor, line_tension, fender_reaction, line_broken_time,
+                   equilibrium, line_names, fender_names, attrs) -> xr.Dataset:
+    """The output Dataset of a run (module docstring), the arrays taken without copy.
+
+    ``time = k dt`` (s) for the rows of ``motion``; the coordinates and the variables'
+    attrs come from a template cached per (rows, ``dt``, line and fender names)
+    (:func:`_output_template`), so a run builds no pandas index; the content equals that
+    of ``xr.Dataset({...}, coords={...}, attrs=attrs)`` (``xr.testing.assert_identical``,
+    tests/test_solver_support.py).  ``attrs`` is used as the Dataset's attrs dict; each
+    variable gets its own copy of its attrs.
+    """
+    tmpl = _output_template(int(motion.shape[0]), float(dt), tuple(line_names), tuple(fender_names))
+    ds = tmpl.copy(deep=False)
+    vs = ds.variables
+    for (name, _, _), arr in zip(_OUTPUT_VARS, (motion, velocity, acceleration_sensor, line_tension, fender_reaction,
+                                               line_broken_time, equilibrium)):
+        vs[name].data = arr
+    ds.attrs = attrs
+    return ds
+
+
 def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_offset=None,
                max_offset_m: float = 50.0, max_angle_rad: float = 0.5, apply_system_effects: bool = True) -> xr.Dataset:
     """Integrate one mooring system under ``forcing``; never raises for a failed run.
@@ -324,31 +376,14 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
             for arr in (out_x, out_v, out_a, out_T, out_R):
                 arr[last + 1:] = np.nan
     k0 = int(round(forcing.ramp_s / dt))
-    t = np.arange(n + 1 - k0) * dt
     acc = sensor_acceleration(out_x[k0:], out_v[k0:], out_a[k0:], sensor_B)
-    names = list(system.line_names)
-    fnames = list(system.fender_names)
-    ds = xr.Dataset(
-        {
-            "motion": (("time", "dof"), out_x[k0:], {"units": "m, m, m, rad, rad, rad",
-                                                     "long_name": "CoG position in E and Tait-Bryan angles"}),
-            "velocity": (("time", "dof"), out_v[k0:], {"units": "m/s, m/s, m/s, rad/s, rad/s, rad/s"}),
-            "acceleration_sensor": (("time", "axis"), acc, {"units": "m/s2",
-                                                            "long_name": "sensor acceleration, body axes, gravity removed"}),
-            "line_tension": (("time", "line"), out_T[k0:], {"units": "N"}),
-            "fender_reaction": (("time", "fender"), out_R[k0:], {"units": "N"}),
-            "line_broken_time": (("line",), broken_time - forcing.ramp_s, {"units": "s"}),
-            "equilibrium": (("dof",), x_eq, {"units": "m, m, m, rad, rad, rad"}),
-        },
-        coords={"time": ("time", t, {"units": "s"}), "dof": list(DOFS), "axis": ["x", "y", "z"],
-                "line": names, "fender": fnames},
-        attrs={"failed": bool(failed), "failure_reason": reason, "dt_s": dt, "ramp_s": forcing.ramp_s,
-               "radiation": {0: "state_space", 1: "convolution", 2: "none"}[rad.mode],
-               "integrator": m.integrator,
-               "state_effects": ",".join(e.name for e, _ in forcing.state_effects),
-               "sensor_B_m": np.asarray(sensor_B, float)},
-    )
-    return ds
+    attrs = {"failed": bool(failed), "failure_reason": reason, "dt_s": dt, "ramp_s": forcing.ramp_s,
+             "radiation": {0: "state_space", 1: "convolution", 2: "none"}[rad.mode],
+             "integrator": m.integrator,
+             "state_effects": ",".join(e.name for e, _ in forcing.state_effects),
+             "sensor_B_m": np.asarray(sensor_B, float)}
+    return output_dataset(dt, out_x[k0:], out_v[k0:], acc, out_T[k0:], out_R[k0:], broken_time - forcing.ramp_s,
+                          x_eq, system.line_names, system.fender_names, attrs)
 
 
 def simulate_batch(forcing: Forcing, systems, **kwargs) -> list[xr.Dataset]:
