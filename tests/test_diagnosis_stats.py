@@ -13,6 +13,8 @@ import xarray as xr
 from mooredsim.diagnosis import bands as B
 from mooredsim.diagnosis import rank as R
 from mooredsim.diagnosis import residuals as Z
+from mooredsim.diagnosis import signatures as SG
+from mooredsim.diagnosis import words as W
 
 # ------------------------------------------------------------------ bands
 
@@ -227,6 +229,60 @@ def test_rank_unexplained_when_residual_is_large_but_matches_no_candidate():
     r.values += 25.0 * (d / np.linalg.norm(d)).reshape(r.shape)
     res = R.detect_and_rank(r, S, _null(noise, S))
     assert res.verdict == R.UNEXPLAINED and res.global_detected
+
+
+def _pair(rng, cos, n_feat=60):
+    """Signatures k0, k1 with cosine ``cos`` (unit norm) plus a third random one."""
+    S, noise = _problem(rng, n_cand=3, n_feat=n_feat)
+    a = S.values[0].ravel()
+    a /= np.linalg.norm(a)
+    b = S.values[1].ravel()
+    b -= a * (a @ b)
+    b /= np.linalg.norm(b)
+    S = S.copy()
+    S[0] = a.reshape(S.shape[1:])
+    S[1] = (cos * a + np.sqrt(1 - cos * cos) * b).reshape(S.shape[1:])
+    return S, noise, a, S.values[1].ravel()
+
+
+def test_rank_two_candidates_explaining_equally_well_give_unexplained():
+    """Step 4 (separation from the runner-up): a residual of 10 σ along the bisector of
+    two signatures with cosine 0.6 is explained equally by both (p₁² − p₂² ≈ 0 within
+    its noise, sd ≈ 2·√(2·p²(1 − c)) ≈ 16): every one of 20 trials is 'unexplained'
+    with the pair named, while the single-candidate verdict would have named one of
+    them.  A residual of 14 σ along k0 alone (p₁² ≈ 196, p₂² ≈ 71, z_sep ≈ 125/√(4·(196
+    + 71 − 2·14·8.4·0.6)) ≈ 5.6 > t₀.₉₉ ≈ 2.4) is still named k0 in every trial."""
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        S, noise, a, b = _pair(rng, 0.6)
+        mid = (a + b) / np.linalg.norm(a + b)
+        r = _resid(noise, S).copy()
+        r.values += 10.0 * mid.reshape(r.shape)
+        res = R.detect_and_rank(r, S, _null(noise, S, n_seed=8))
+        assert res.verdict == R.UNEXPLAINED, res.table
+        assert set(res.ambiguous) == {"k0", "k1"} and res.verdict_single in ("k0", "k1")
+        assert res.separation_z <= res.separation_threshold
+        assert "neither explains" in W.describe_ranking(res)
+        r2 = _resid(noise, S).copy()
+        r2.values += 14.0 * a.reshape(r2.shape)
+        res2 = R.detect_and_rank(r2, S, _null(noise, S, n_seed=8))
+        assert res2.verdict == "k0" and res2.ambiguous is None and res2.separation_z > res2.separation_threshold
+        off = R.detect_and_rank(r, S, _null(noise, S, n_seed=8), separate=False)
+        assert off.verdict in ("k0", "k1")
+
+
+def test_opposite_dose_mirrors_signed_candidates_inside_their_bounds():
+    """A signed candidate also gets the dose on the other side of 'off' (log band
+    energies are not odd in a stiffness or sea-level change): stiffness 1.4 → 0.6,
+    pretension 1.5 → 0.5, sea level +0.5 → −0.5 m; none for an unsigned candidate
+    (current) or when the mirror falls outside the bounds (friction μ 0.8 about 0.3 →
+    −0.2 < 0)."""
+    L = SG.LIBRARY
+    assert SG.opposite_dose(L["mooring_stiffness"]) == pytest.approx(0.6)
+    assert SG.opposite_dose(L["pretension"]) == pytest.approx(0.5)
+    assert SG.opposite_dose(L["sea_level"]) == pytest.approx(-0.5)
+    assert SG.opposite_dose(L["current"]) is None
+    assert SG.opposite_dose(L["fender_friction"]) is None
 
 
 def test_rank_refuses_misaligned_inputs():

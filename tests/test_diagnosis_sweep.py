@@ -168,6 +168,8 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
                         d = DR.diagnose(setup, m, prepared=prep, do_calibrate=False)
                         row = {"model": model_name, "scenario": sc.name, "scale": scale, "seed": seed,
                                "expected": sc.expected, "verdict": d.ranking.verdict,
+                               "verdict_single": d.ranking.verdict_single,
+                               "separation_z": d.ranking.separation_z,
                                "joint_error": d.history[0]["joint_error"],
                                "joint_error_dosed": d.dosed_error,
                                "top": d.ranking.table.iloc[0][["candidate", "explained", "z"]].to_dict()}

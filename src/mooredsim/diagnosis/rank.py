@@ -30,9 +30,26 @@ analysis*, §2.1):
    e.g. Hahn & Meeker 1991, *Statistical intervals*, §4.7), and never below the
    χ²_N quantile scaled by the null mean (independent features).
 
+4. Separation from the runner-up (model selection between the two best one-parameter
+   fits): the log-likelihood ratio of "r = a₁ s₁ + noise" against "r = a₂ s₂ + noise"
+   (s₂ the best detected signature of *another* candidate) is ``½ (p₁² − p₂²)`` with the
+   projections ``p_k = r·ŝ_k`` in noise units.  Its sampling variance, with the
+   measurement noise ε of the null residuals and the delta method, is
+   ``Var(p₁² − p₂²) ≈ 4 (p₁² v₁ + p₂² v₂ − 2 p₁ p₂ c₁₂)``, ``c₁₂ = Σ_h E[(ε_h·ŝ₁h)(ε_h·ŝ₂h)]``
+   from the same null projections as v_k (a non-nested comparison in the manner of
+   Vuong 1989, *Econometrica* 57, 307, with the variance taken from the seed-to-seed
+   noise instead of the spread over features, which are correlated here).  The top
+   candidate is named only when ``z_sep = (p₁² − p₂²) / √Var`` exceeds the one-sided
+   t quantile at ``α`` with ν degrees of freedom; otherwise two candidates explain the
+   residual equally well within its noise, none of them well (a functional form the
+   library lacks, e.g. stick–slip friction matched by current and pretension in the
+   diagnosis-2 sweep), and the verdict is ``"unexplained"`` with both named in the table
+   (``separation_z``, ``runner_up``) and in the words.
+
 Verdict: the best detected candidate; or, if none is detected, ``"unexplained"`` when
 the global test fires and ``"nothing detectable"`` otherwise — never the best of bad
-matches.
+matches.  A detected candidate not separated from the runner-up (step 4) gives
+``"unexplained"`` as well (``Ranking.ambiguous`` names the pair).
 """
 
 from __future__ import annotations
@@ -72,6 +89,10 @@ class Ranking:
     alpha: float
     null_norm2: list = field(default_factory=list)
     verdict_signature: str | None = None  # the signature label behind the verdict (name@dose)
+    separation_z: float | None = None  # z_sep of step 4 (None: no detected runner-up)
+    separation_threshold: float | None = None
+    ambiguous: tuple | None = None  # (top, runner-up) signature labels when not separated
+    verdict_single: str | None = None  # the verdict without step 4 (for comparison)
 
     def to_dict(self) -> dict:
         return {
@@ -85,6 +106,10 @@ class Ranking:
             "z_threshold": self.z_threshold,
             "alpha": self.alpha,
             "null_norm2": list(self.null_norm2),
+            "separation_z": self.separation_z,
+            "separation_threshold": self.separation_threshold,
+            "ambiguous": list(self.ambiguous) if self.ambiguous else None,
+            "verdict_single": self.verdict_single,
             "candidates": self.table.to_dict(orient="records"),
         }
 
@@ -112,11 +137,18 @@ def _aligned(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray):
     return rv, Sv, Nv, mask, [str(c) for c in S["candidate"].values]
 
 
-def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, signed=(), alpha: float = 0.01) -> Ranking:
+def _base(label: str) -> str:
+    return str(label).split("@", 1)[0]
+
+
+def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, signed=(), alpha: float = 0.01,
+                    separate: bool = True) -> Ranking:
     """Detection test and ranking (module docstring).
 
     ``signed``: candidate names whose amplitude may take either sign.  ``alpha``: the
-    family-wise false-alarm probability of the detection (default 1 %).
+    family-wise false-alarm probability of the detection (default 1 %).  ``separate``:
+    apply step 4 (the top candidate must beat the runner-up, another candidate; labels
+    ``name@dose`` of one candidate count as one candidate).
     """
     if not 0 < alpha < 1:
         raise RankError(f"alpha must be in (0, 1), got {alpha}")
@@ -133,6 +165,7 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
     nu = int(Nv.shape[0] * Nv.shape[1])
     z_crit = float(stats.t.isf(alpha / max(m_tests, 1), max(nu, 1)))
     rows = []
+    null_proj: dict = {}
     for k, name in enumerate(names):
         s = np.where(mask, Sv[k], 0.0)
         ss = float(np.sum(s * s))
@@ -143,6 +176,7 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
         shat = s / np.sqrt(ss)
         proj = float(np.sum(r0 * shat))
         null_proj_h = np.sum(N0 * shat[None], axis=2)  # (seed, hour)
+        null_proj[name] = null_proj_h
         v = float(np.sum(np.mean(null_proj_h ** 2, axis=0)))
         v = max(v, 1.0)
         if name in signed:
@@ -157,7 +191,8 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
             p = float(stats.t.sf(zk, max(nu, 1)))
         rows.append(dict(candidate=name, amplitude=float(amp), explained=float(expl), z=float(zk),
                          threshold=z_crit, detected=bool(zk > z_crit), p_value=p,
-                         signature_norm=float(np.sqrt(ss)), null_var=v))
+                         signature_norm=float(np.sqrt(ss)), null_var=v,
+                         projection=float(proj) if (name in signed or proj > 0) else 0.0))
     table = pd.DataFrame(rows).sort_values(["detected", "explained"], ascending=[False, False]).reset_index(drop=True)
     null_norm2 = [float(x) for x in np.sum(N0 * N0, axis=(1, 2))]
     scale = max(float(np.mean(null_norm2)) / n_feat, 1.0)
@@ -168,13 +203,39 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
                      * np.sqrt(1.0 + 1.0 / n_null))
         g_thr = max(g_thr, pred)
     g_det = rr > g_thr
+    sep_z = sep_thr = ambiguous = None
     if table["detected"].any():
         verdict = str(table.loc[0, "candidate"])
     else:
         verdict = UNEXPLAINED if g_det else NOTHING
+    verdict_single = verdict
+    if "projection" not in table:
+        table["projection"] = 0.0
+    table["separation_z"] = np.nan
+    table["runner_up"] = ""
+    if verdict not in (NOTHING, UNEXPLAINED):
+        top = table.iloc[0]
+        rivals = table[(table["detected"]) & (table["candidate"].map(_base) != _base(top["candidate"]))]
+        if len(rivals):
+            sec = rivals.iloc[0]
+            p1, p2 = float(top["projection"]), float(sec["projection"])
+            P1, P2 = null_proj[str(top["candidate"])], null_proj[str(sec["candidate"])]
+            v1 = float(np.sum(np.mean(P1 ** 2, axis=0)))
+            v2 = float(np.sum(np.mean(P2 ** 2, axis=0)))
+            c12 = float(np.sum(np.mean(P1 * P2, axis=0)))
+            var = 4.0 * (p1 * p1 * v1 + p2 * p2 * v2 - 2.0 * p1 * p2 * c12)
+            d = p1 * p1 - p2 * p2
+            sep_z = float(d / np.sqrt(var)) if var > 0 else (np.inf if d > 0 else 0.0)
+            sep_thr = float(stats.t.isf(alpha, max(nu, 1)))
+            table.loc[0, "separation_z"] = sep_z
+            table.loc[0, "runner_up"] = str(sec["candidate"])
+            if separate and not sep_z > sep_thr:
+                ambiguous = (str(top["candidate"]), str(sec["candidate"]))
+                verdict = UNEXPLAINED
     return Ranking(table=table, verdict=verdict, residual_norm2=rr, n_features=n_feat,
                    global_statistic=rr, global_threshold=g_thr, global_detected=bool(g_det),
-                   z_threshold=z_crit, alpha=alpha, null_norm2=null_norm2)
+                   z_threshold=z_crit, alpha=alpha, null_norm2=null_norm2, separation_z=sep_z,
+                   separation_threshold=sep_thr, ambiguous=ambiguous, verdict_single=verdict_single)
 
 
 def signature_cosines(S: xr.DataArray) -> xr.DataArray:

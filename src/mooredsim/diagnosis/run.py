@@ -244,6 +244,8 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
     labels = [str(x) for x in S["candidate"].values]
     ranking = R.detect_and_rank(z, S, null, signed=[lab for lab, c in zip(labels, used) if c.signed], alpha=alpha)
     ranking.table["effect_candidate"] = [SG.base_name(x) for x in ranking.table["candidate"]]
+    if ranking.verdict_single not in (None, R.NOTHING, R.UNEXPLAINED):
+        ranking.verdict_single = SG.base_name(ranking.verdict_single)
     if ranking.verdict not in (R.NOTHING, R.UNEXPLAINED):
         ranking.verdict_signature = ranking.verdict
         ranking.verdict = SG.base_name(ranking.verdict)

@@ -385,6 +385,28 @@ def dose_ladder(c: Candidate, ratio: float = 3.0, start: float | None = None) ->
     return [d0] + ([strong] if abs(strong - d0) > 1e-12 else [])
 
 
+def opposite_dose(c: Candidate) -> float | None:
+    """For a signed candidate, the dose on the other side of ``off`` at the same
+    distance, ``off − (dose − off)`` (a softer stiffness for a stiffer dose, a lower
+    sea level for a higher one); None for an unsigned candidate or when that dose lies
+    outside the open interval of the bounds (a clipped dose is not the mirror).
+
+    Why: log band energies are not odd in a signed change.  Softening the lines by a
+    factor 0.6 moves the moored natural frequencies (∝ √k) down by 23 % and into the
+    more energetic low-frequency forcing, stiffening by 1.4 moves them up by 18 %; the
+    resonant band energies change by different amounts and the energy moves into a
+    different band, so ``−s(stiffer)`` is a poor model of ``s(softer)``.  A soft-line
+    truth at factor 0.7 was named "sea level" in the diagnosis-2 sweep because the
+    stiffness candidate had only stiffer signatures (docs/diagnosis.md).
+    """
+    if not c.signed or c.parameter is None or c.dose is None:
+        return None
+    off = c.off if c.off is not None else 0.0
+    lo, hi = c.bounds
+    m = float(off - (float(c.dose) - off))
+    return m if lo < m < hi and abs(m - off) > 1e-12 else None
+
+
 def signature_snr(diff: xr.DataArray) -> float:
     """Signal-to-noise ratio of a signature from its per-seed differences ``diff``
     ``(seed, hour, feature)`` (module docstring): ``√max(‖mean D‖² / (Σ var D / n) − 1, 0)``."""
@@ -419,7 +441,9 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
     energies are nonlinear in the strength, so a weak truth is best matched by a weak
     dose's direction when that one is not pure noise).  The signature labels are
     ``name@dose``; :func:`base_name` recovers the candidate.  The coordinate ``snr``
-    holds each signature's SNR.
+    holds each signature's SNR.  A signed candidate also gets the signature at its
+    :func:`opposite_dose` (the other side of ``off``), since a signed change does not
+    act oddly on log band energies.
     """
     import dataclasses
 
@@ -458,6 +482,10 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
                         done[nxt] = diff_of(dataclasses.replace(c, dose=nxt))
                         doses.append(nxt)
                     break
+        opp = opposite_dose(c)
+        if opp is not None and all(abs(opp - d) > 1e-12 for d in doses):
+            done[opp] = diff_of(dataclasses.replace(c, dose=opp))
+            doses.append(opp)
         for dose in doses:
             cd = c if dose is None else dataclasses.replace(c, dose=dose)
             D = done[dose]

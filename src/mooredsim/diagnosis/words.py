@@ -93,6 +93,12 @@ def describe_ranking(ranking: Ranking) -> str:
         return (f"nothing detectable: the residual (‖r‖² = {ranking.residual_norm2:.0f} over "
                 f"{ranking.n_features} features) is within the noise floor (threshold "
                 f"{ranking.global_threshold:.0f}) and no candidate clears z > {ranking.z_threshold:.1f}")
+    if ranking.verdict == UNEXPLAINED and ranking.ambiguous:
+        a, b = ranking.ambiguous
+        return (f"something is missing that no candidate explains: {a} and {b} both clear the detection "
+                f"test (z > {ranking.z_threshold:.1f}) but neither explains the residual better than the other "
+                f"beyond its noise (separation z = {ranking.separation_z:.1f} ≤ {ranking.separation_threshold:.1f}); "
+                f"the missing effect may have a form the library lacks")
     if ranking.verdict == UNEXPLAINED:
         best = t.iloc[0]
         return (f"something is missing that no candidate explains: ‖r‖² = {ranking.residual_norm2:.0f} "
