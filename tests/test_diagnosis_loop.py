@@ -370,3 +370,19 @@ def test_worker_pool_gives_the_serial_numbers_bit_for_bit(setup):
         assert sorted(rec1[h]) == sorted(rec2[h])
         for s in rec1[h]:
             assert np.array_equal(rec1[h][s].values, rec2[h][s].values, equal_nan=True)
+
+
+def test_fender_coulomb_friction_is_a_builtin_effect():
+    """The calibratable friction law of the fender_friction candidate is registered
+    with the built-ins (effects.registry.BUILTIN_MODULES), so a config line written by
+    `mooredsim add-effect fender_friction` resolves in a process that never imported the
+    diagnosis (a catalog job): checked in a fresh interpreter, with its parameters
+    validated (v_reg_ms must be a number)."""
+    code = ("import sys; from mooredsim.effects import registry as r; "
+            "p = r.resolve({'fender_coulomb_friction': {'mu': 0.4, 'v_reg_ms': 0.01}}); "
+            "assert p[0][0].name == 'fender_coulomb_friction' and p[0][1]['mu'] == 0.4; "
+            "assert 'mooredsim.diagnosis.run' not in sys.modules\n"
+            "try:\n    r.resolve({'fender_coulomb_friction': {'v_reg_ms': 'x'}})\n"
+            "except r.EffectError as e:\n    assert 'fender_coulomb_friction.v_reg_ms' in str(e); print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]

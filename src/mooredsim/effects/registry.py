@@ -23,6 +23,7 @@ BUILTIN_MODULES = (
     "mooredsim.effects.roll_damping",
     "mooredsim.effects.current",
     "mooredsim.effects.mooring_changes",
+    "mooredsim.diagnosis.effects",
 )
 
 _REGISTRY: dict[str, Effect] = {}
