@@ -116,3 +116,28 @@ def test_output_dataset_from_cached_template_is_identical_to_direct_construction
     assert seen[2]["motion"].attrs["units"] == "m, m, m, rad, rad, rad"
     assert seen[2].attrs["failed"] != "changed"
     assert seen[2]["time"].attrs["units"] == "s"
+
+
+def test_equilibrium_through_compiled_entry_point_equals_dispatcher_path_bit_for_bit():
+    """Property: ``solve_equilibrium`` calling the compiled entry point of ``total_force``
+    (bound arguments) returns exactly (tolerance 0) the equilibrium, tensions and
+    reactions of the same solve through a plain Python wrapper of the numba dispatcher
+    (which ``_entry_point`` leaves as it is), under a mean load that pushes the ship onto
+    its fenders (lines and fenders active)."""
+    import types
+
+    from mooredsim.solver import codegen
+    from mooredsim.solver.equilibrium import solve_equilibrium
+    from mooredsim.solver.radiation import closed_form_database
+    from mooredsim.solver.run import prepare_model, system_arrays
+
+    mod = codegen.integrator_module([])
+    model = prepare_model(closed_form_database(coupling=0.2), 0.2, "none")
+    sa = system_arrays(ship_system(hysteresis=0.1, mu=0.2))
+    f_mean = np.array([2.0e5, -6.0e5, 0.0, 1.0e6, 0.0, -3.0e6])
+    wrapped = types.SimpleNamespace(total_force=lambda *a: mod.total_force(*a))
+    fast = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), np.zeros(1, np.int64))
+    ref = solve_equilibrium(wrapped, sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), np.zeros(1, np.int64))
+    assert np.max(fast[2]) > 0.0 and np.max(fast[1]) > 0.0  # fenders and lines loaded
+    for a, b in zip(fast, ref):
+        np.testing.assert_array_equal(a, b)
