@@ -141,3 +141,29 @@ def test_equilibrium_through_compiled_entry_point_equals_dispatcher_path_bit_for
     assert np.max(fast[2]) > 0.0 and np.max(fast[1]) > 0.0  # fenders and lines loaded
     for a, b in zip(fast, ref):
         np.testing.assert_array_equal(a, b)
+
+
+def test_two_pass_sensor_acceleration_equals_present_kernel_bit_for_bit():
+    """Property: ``run.sensor_acceleration`` (two-pass kernel ``sensor_acceleration_rows``)
+    gives exactly (tolerance 0) the numbers of ``kernel.sensor_acceleration_body`` (the
+    one-pass implementation, the reference) on a random state history with small angles
+    (the Taylor branch of ``sincos``, |x| ≤ 0.02 rad), large angles (libm, up to ±1.5
+    rad), angles at the branch boundary, and NaN rows (a failed run's tail)."""
+    from mooredsim.solver.kernel import SINCOS_TAYLOR_MAX, sensor_acceleration_body
+    from mooredsim.solver.run import sensor_acceleration
+
+    rng = np.random.default_rng(17)
+    n = 4000
+    x = rng.normal(size=(n, 6)) * np.array([2.0, 2.0, 0.5, 0.01, 0.01, 0.01])
+    x[n // 2:, 3:] = rng.uniform(-1.5, 1.5, size=(n - n // 2, 3))
+    x[:40, 3:] = SINCOS_TAYLOR_MAX * rng.choice([-1.0, 1.0], size=(40, 3)) * (1 + rng.choice([-1, 0, 1], size=(40, 3)) * 1e-15)
+    v = rng.normal(size=(n, 6)) * 0.05
+    a = rng.normal(size=(n, 6)) * 0.05
+    x[-7:] = np.nan
+    s_B = np.array([-60.0, 11.0, 14.0])
+    ref = np.empty((n, 3))
+    sensor_acceleration_body(x, v, a, s_B, ref)
+    got = sensor_acceleration(x, v, a, s_B)
+    np.testing.assert_array_equal(got, ref)
+    assert np.isnan(got[-7:]).all() and np.isfinite(got[:-7]).all()
+    assert np.abs(got[:-7]).max() > 0.1  # the rotational terms are exercised
