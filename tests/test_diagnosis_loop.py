@@ -185,9 +185,12 @@ def test_diagnose_campaign_reads_the_campaign_folder_and_writes_outputs(setup, c
         db = tmp_path / "db.nc"
         save_database(coarse_db, db)
         out = tmp_path / "out"
+        # 4 model seeds: with 3, the leave-one-seed-out null has 3 samples per hour and its
+        # projection variance on the gravity signature came out 46 (6.4 with 4 seeds, 5.4 with
+        # 5), so the true effect (79 % explained) fell under the detection threshold
         summary = DR.diagnose_campaign(setup.cfg, db, folder, out, ledger=tmp_path / "ledger.csv",
                                        summary_path=tmp_path / "diagnose.json",
-                                       diagnosis_cfg={"n_seeds": 3, "candidates": ["infragravity", "gravity_leakage"],
+                                       diagnosis_cfg={"n_seeds": 4, "candidates": ["infragravity", "gravity_leakage"],
                                                       "calibrate": False, "segment_s": 300.0,
                                                       "min_duration_s": 600.0})
     assert summary["verdict"] == "gravity_leakage"
