@@ -6,6 +6,8 @@ known random vectors, so the right answer is known exactly.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 import xarray as xr
@@ -283,6 +285,40 @@ def test_opposite_dose_mirrors_signed_candidates_inside_their_bounds():
     assert SG.opposite_dose(L["sea_level"]) == pytest.approx(-0.5)
     assert SG.opposite_dose(L["current"]) is None
     assert SG.opposite_dose(L["fender_friction"]) is None
+
+
+def test_an_opposite_rung_the_model_cannot_run_is_dropped_not_fatal(monkeypatch, caplog):
+    """The mirrored stiffness rung (factor 0.6) of the default case had no static
+    equilibrium in one hour: that rung is dropped with a warning naming it, the
+    candidate's other rungs stay; a failing primary rung still raises."""
+    import types
+
+    L = SG.LIBRARY
+    cand = L["mooring_stiffness"]
+    hours, feats = ["E1", "E2"], [f"f{i}" for i in range(4)]
+    calls = []
+
+    def fake_features(setup, effects, sensor, user_modules=()):
+        factor = effects.get("mooring_stiffness_error", {}).get("factor", 1.0)
+        calls.append(factor)
+        if abs(factor - 0.6) < 1e-9:
+            raise SG.SignatureError("model run failed for hour E2, seed 11: no static equilibrium")
+        rng = np.random.default_rng(int(1000 * factor))
+        return xr.DataArray(rng.normal(factor, 1.0, (3, 2, 4)), dims=("seed", "hour", "feature"),
+                            coords={"seed": [1, 2, 3], "hour": hours, "feature": feats})
+
+    monkeypatch.setattr(SG, "simulate_features", fake_features)
+    setup = types.SimpleNamespace(effects={}, sensor_cfg={})
+    base = fake_features(setup, {}, {})
+    sigma = xr.ones_like(base.isel(seed=0, drop=True))
+    with caplog.at_level("WARNING", logger="mooredsim"):
+        S, used = SG.compute_signatures(setup, base, [cand], sigma=sigma, min_snr=0.0)
+    assert any(abs(c - 0.6) < 1e-9 for c in calls)  # the mirror was tried
+    assert [c.dose for c in used] == pytest.approx([1.4, 2.2])
+    assert "dropped" in caplog.text and "mooring_stiffness" in caplog.text
+    bad = dataclasses.replace(cand, dose=0.6)
+    with pytest.raises(SG.SignatureError, match="no static equilibrium"):
+        SG.compute_signatures(setup, base, [bad], sigma=sigma, min_snr=0.0)
 
 
 def test_rank_refuses_misaligned_inputs():

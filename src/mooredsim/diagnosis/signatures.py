@@ -484,8 +484,14 @@ def compute_signatures(setup: Setup, baseline: xr.DataArray, candidates: list[Ca
                     break
         opp = opposite_dose(c)
         if opp is not None and all(abs(opp - d) > 1e-12 for d in doses):
-            done[opp] = diff_of(dataclasses.replace(c, dose=opp))
-            doses.append(opp)
+            # an extra rung: a mirrored dose the model cannot run (e.g. lines so soft that
+            # no static equilibrium exists) is dropped with a warning, not fatal
+            try:
+                done[opp] = diff_of(dataclasses.replace(c, dose=opp))
+                doses.append(opp)
+            except SignatureError as err:
+                log.warning("signature of %s at %s = %.4g (the opposite side of off) dropped: %s",
+                            c.name, c.parameter, opp, err)
         for dose in doses:
             cd = c if dose is None else dataclasses.replace(c, dose=dose)
             D = done[dose]
