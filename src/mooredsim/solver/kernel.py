@@ -469,6 +469,55 @@ def memory_feedthrough_blocks(v, H, muz, mu):
         mu[i + 1] = ((muz[i + 1] + H[i + 1, 1] * v[1]) + H[i + 1, 3] * v[3]) + H[i + 1, 5] * v[5]
 
 
+@numba.njit(cache=True, inline="always")
+def sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out):
+    """Row ``n`` of :func:`sensor_acceleration_body` from the sines and cosines of its
+    roll (``sf``, ``cf``), pitch (``st``, ``ct``) and yaw (``sp``, ``cp``): ``out[n]``
+    (m/s², body axes) for the body point ``(sx, sy, sz)`` (m from the CoG)."""
+    fd = v[n, 3]
+    td = v[n, 4]
+    pd = v[n, 5]
+    R00 = cp * ct
+    R01 = cp * st * sf - sp * cf
+    R02 = cp * st * cf + sp * sf
+    R10 = sp * ct
+    R11 = sp * st * sf + cp * cf
+    R12 = sp * st * cf - cp * sf
+    R20 = -st
+    R21 = ct * sf
+    R22 = ct * cf
+    # ω = c1 φ̇ + c2 θ̇ + c3 ψ̇
+    c1x = cp * ct
+    c1y = sp * ct
+    c1z = -st
+    c2x = -sp
+    c2y = cp
+    omx = c1x * fd + c2x * td
+    omy = c1y * fd + c2y * td
+    omz = c1z * fd + pd
+    # ċ1 = ψ̇ ∂c1/∂ψ + θ̇ ∂c1/∂θ, ċ2 = ψ̇ ∂c2/∂ψ
+    d1x = pd * (-sp * ct) + td * (-cp * st)
+    d1y = pd * (cp * ct) + td * (-sp * st)
+    d1z = td * (-ct)
+    d2x = pd * (-cp)
+    d2y = pd * (-sp)
+    alx = c1x * a[n, 3] + c2x * a[n, 4] + d1x * fd + d2x * td
+    aly = c1y * a[n, 3] + c2y * a[n, 4] + d1y * fd + d2y * td
+    alz = c1z * a[n, 3] + a[n, 5] + d1z * fd
+    rx = R00 * sx + R01 * sy + R02 * sz
+    ry = R10 * sx + R11 * sy + R12 * sz
+    rz = R20 * sx + R21 * sy + R22 * sz
+    wrx = omy * rz - omz * ry
+    wry = omz * rx - omx * rz
+    wrz = omx * ry - omy * rx
+    apx = a[n, 0] + (aly * rz - alz * ry) + (omy * wrz - omz * wry)
+    apy = a[n, 1] + (alz * rx - alx * rz) + (omz * wrx - omx * wrz)
+    apz = a[n, 2] + (alx * ry - aly * rx) + (omx * wry - omy * wrx)
+    out[n, 0] = R00 * apx + R10 * apy + R20 * apz
+    out[n, 1] = R01 * apx + R11 * apy + R21 * apz
+    out[n, 2] = R02 * apx + R12 * apy + R22 * apz
+
+
 @numba.njit(cache=True)
 def sensor_acceleration_body(x, v, a, sensor_B, out):
     """Kinematic acceleration of the body point ``sensor_B`` (m, from the CoG) in body
@@ -485,48 +534,7 @@ def sensor_acceleration_body(x, v, a, sensor_B, out):
         sf, cf = sincos(x[n, 3])
         st, ct = sincos(x[n, 4])
         sp, cp = sincos(x[n, 5])
-        fd = v[n, 3]
-        td = v[n, 4]
-        pd = v[n, 5]
-        R00 = cp * ct
-        R01 = cp * st * sf - sp * cf
-        R02 = cp * st * cf + sp * sf
-        R10 = sp * ct
-        R11 = sp * st * sf + cp * cf
-        R12 = sp * st * cf - cp * sf
-        R20 = -st
-        R21 = ct * sf
-        R22 = ct * cf
-        # ω = c1 φ̇ + c2 θ̇ + c3 ψ̇
-        c1x = cp * ct
-        c1y = sp * ct
-        c1z = -st
-        c2x = -sp
-        c2y = cp
-        omx = c1x * fd + c2x * td
-        omy = c1y * fd + c2y * td
-        omz = c1z * fd + pd
-        # ċ1 = ψ̇ ∂c1/∂ψ + θ̇ ∂c1/∂θ, ċ2 = ψ̇ ∂c2/∂ψ
-        d1x = pd * (-sp * ct) + td * (-cp * st)
-        d1y = pd * (cp * ct) + td * (-sp * st)
-        d1z = td * (-ct)
-        d2x = pd * (-cp)
-        d2y = pd * (-sp)
-        alx = c1x * a[n, 3] + c2x * a[n, 4] + d1x * fd + d2x * td
-        aly = c1y * a[n, 3] + c2y * a[n, 4] + d1y * fd + d2y * td
-        alz = c1z * a[n, 3] + a[n, 5] + d1z * fd
-        rx = R00 * sx + R01 * sy + R02 * sz
-        ry = R10 * sx + R11 * sy + R12 * sz
-        rz = R20 * sx + R21 * sy + R22 * sz
-        wrx = omy * rz - omz * ry
-        wry = omz * rx - omx * rz
-        wrz = omx * ry - omy * rx
-        apx = a[n, 0] + (aly * rz - alz * ry) + (omy * wrz - omz * wry)
-        apy = a[n, 1] + (alz * rx - alx * rz) + (omz * wrx - omx * wrz)
-        apz = a[n, 2] + (alx * ry - aly * rx) + (omx * wry - omy * wrx)
-        out[n, 0] = R00 * apx + R10 * apy + R20 * apz
-        out[n, 1] = R01 * apx + R11 * apy + R21 * apz
-        out[n, 2] = R02 * apx + R12 * apy + R22 * apz
+        sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out)
 
 
 @numba.njit(cache=True)

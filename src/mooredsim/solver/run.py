@@ -38,7 +38,7 @@ from mooredsim.mooring.lines import unstretched_lengths
 
 from . import codegen
 from .equilibrium import EquilibriumError, solve_equilibrium
-from .kernel import ramp_excitation, sincos
+from .kernel import ramp_excitation, sensor_row_acceleration, sincos
 from .radiation import DOFS, Radiation, build_radiation, dof_matrix, state_space_fit_error
 
 _log = logging.getLogger("mooredsim.solver")
@@ -257,46 +257,7 @@ def sensor_acceleration_rows(x, v, a, sensor_B, out):
         ct = sc[n, 3]
         sp = sc[n, 4]
         cp = sc[n, 5]
-        fd = v[n, 3]
-        td = v[n, 4]
-        pd = v[n, 5]
-        R00 = cp * ct
-        R01 = cp * st * sf - sp * cf
-        R02 = cp * st * cf + sp * sf
-        R10 = sp * ct
-        R11 = sp * st * sf + cp * cf
-        R12 = sp * st * cf - cp * sf
-        R20 = -st
-        R21 = ct * sf
-        R22 = ct * cf
-        c1x = cp * ct
-        c1y = sp * ct
-        c1z = -st
-        c2x = -sp
-        c2y = cp
-        omx = c1x * fd + c2x * td
-        omy = c1y * fd + c2y * td
-        omz = c1z * fd + pd
-        d1x = pd * (-sp * ct) + td * (-cp * st)
-        d1y = pd * (cp * ct) + td * (-sp * st)
-        d1z = td * (-ct)
-        d2x = pd * (-cp)
-        d2y = pd * (-sp)
-        alx = c1x * a[n, 3] + c2x * a[n, 4] + d1x * fd + d2x * td
-        aly = c1y * a[n, 3] + c2y * a[n, 4] + d1y * fd + d2y * td
-        alz = c1z * a[n, 3] + a[n, 5] + d1z * fd
-        rx = R00 * sx + R01 * sy + R02 * sz
-        ry = R10 * sx + R11 * sy + R12 * sz
-        rz = R20 * sx + R21 * sy + R22 * sz
-        wrx = omy * rz - omz * ry
-        wry = omz * rx - omx * rz
-        wrz = omx * ry - omy * rx
-        apx = a[n, 0] + (aly * rz - alz * ry) + (omy * wrz - omz * wry)
-        apy = a[n, 1] + (alz * rx - alx * rz) + (omz * wrx - omx * wrz)
-        apz = a[n, 2] + (alx * ry - aly * rx) + (omx * wry - omy * wrx)
-        out[n, 0] = R00 * apx + R10 * apy + R20 * apz
-        out[n, 1] = R01 * apx + R11 * apy + R21 * apz
-        out[n, 2] = R02 * apx + R12 * apy + R22 * apz
+        sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out)
 
 
 def sensor_acceleration(x, v, a, sensor_B) -> np.ndarray:
