@@ -323,8 +323,8 @@ _OUTPUT_VARS = (
 @functools.lru_cache(maxsize=32)
 def _output_template(n_time: int, dt: float, line_names: tuple, fender_names: tuple) -> xr.Dataset:
     """An output Dataset with the coordinates (``time = k dt``, s, k < ``n_time``; dof,
-    axis, line, fender) and the variables' dims and attrs, its data zero-memory NaN
-    placeholders (``np.broadcast_to``), built once per (time grid, names): the
+    axis, line, fender) and the variables' dims and attrs, its data read-only NaN
+    views (``np.broadcast_to``, no memory) that each run replaces, built once per (time grid, names): the
     coordinate indexes (pandas) are shared, read-only, by every run with that key."""
     t = np.arange(n_time) * dt
     t.flags.writeable = False
