@@ -310,6 +310,22 @@ properties:
       sensor: {anyOf: [{type: "null"}, {type: object}], default: null}
       catalog_config_id: {anyOf: [{type: "null"}, {type: integer, minimum: 0}], default: null}
       min_duration_s: {anyOf: [{type: "null"}, {type: number, exclusiveMinimum: 0}], default: null}
+      separation:
+        description: step 4 of the ranking, the top candidate against the runner-up (docs/diagnosis.md)
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true}
+          alpha: {anyOf: [{type: "null"}, {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}], default: null}
+      tie_break:
+        description: step 5, calibrate the candidates step 4 cannot separate and compare their errors
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          method: {enum: [calibrate, none], default: calibrate}
+          max_candidates: {type: integer, minimum: 2, maximum: 3, default: 2}
   campaign:
     type: object
     additionalProperties: false
