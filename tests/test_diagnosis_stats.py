@@ -404,3 +404,213 @@ def test_signature_snr_separates_a_signal_from_its_sampling_noise():
     D1 = xr.DataArray(noise + s[None], dims=("seed", "hour", "feature"))
     assert signature_snr(D0) < 1.5
     assert abs(signature_snr(D1) - 20.0 / np.sqrt(f / n)) < 0.3 * 20.0 / np.sqrt(f / n)
+
+
+# ------------------------------------------------------------------ tie-break (step 5)
+
+
+def _calibrated_pair(rng, corr, delta_a, delta_b, n_seed=8):
+    """Calibrated residuals r_k = ε + δ_k of two candidates sharing one measurement noise
+    ε (unit, common mode of weight ``corr``), with the null residuals of that noise."""
+    S, noise = _problem(rng, n_cand=2, corr=corr)
+    eps = _resid(noise, S)
+    shape = eps.shape
+    return ({"a": eps + np.asarray(delta_a(shape)), "b": eps + np.asarray(delta_b(shape))},
+            _null(noise, S, n_seed=n_seed))
+
+
+def test_tie_break_false_alarm_rate_with_equally_good_calibrated_fits():
+    """Step 5 under its null: two calibrated fits equally far from the truth (δ = ±4 σ
+    along the common noise mode, corr 0.3, 180 features) name a winner in ≤ 5 % of 300
+    trials at α = 1 % (binomial: P(≥ 16 of 300 | p = 0.01) < 1e-5; the null projections
+    carry the correlation: with 60 features per hour λ's sd is ≈ 8·√(1 + 0.3·59) ≈ 35),
+    while the naive test with independent unit features (sd = ‖Δ‖ = 8) names one in
+    ≥ 100 of them."""
+    rng = np.random.default_rng(21)
+    named = naive = 0
+    for _ in range(300):
+        res, null = _calibrated_pair(rng, 0.3, lambda s: 4.0 * np.ones(s) / np.sqrt(np.prod(s)),
+                                     lambda s: -4.0 * np.ones(s) / np.sqrt(np.prod(s)))
+        out = R.compare_calibrated(res, null, alpha=0.01)
+        named += out["winner"] is not None
+        d = (res["a"] - res["b"]).values
+        lr = abs(0.5 * float((res["a"] ** 2).sum() - (res["b"] ** 2).sum()))
+        naive += lr / np.linalg.norm(d) > out["threshold"]
+    assert named <= 15, named
+    assert naive >= 100, naive
+
+
+def test_tie_break_names_the_calibrated_fit_closer_to_the_truth():
+    """Step 5 with power: candidate b's calibrated model is the truth, a's is 10 σ away
+    (λ = ½·10² = 50, sd ≈ 10: z ≈ 5 > t₀.₉₉ ≈ 2.5): b wins in ≥ 48 of 50 trials, with
+    and without correlated noise, and the reported joint errors are the mean r² (a's
+    larger by ≈ 100/180)."""
+    rng = np.random.default_rng(22)
+    for corr in (0.0, 0.3):
+        wins = 0
+        for _ in range(50):
+            def far(s):
+                d = rng.standard_normal(s)
+                return 10.0 * d / np.linalg.norm(d)
+
+            res, null = _calibrated_pair(rng, corr, far, lambda s: np.zeros(s))
+            out = R.compare_calibrated(res, null, alpha=0.01)
+            wins += out["winner"] == "b"
+            je = out["joint_error"]
+            assert je["a"] == pytest.approx(float((res["a"] ** 2).mean()))
+        assert wins >= 48, (corr, wins)
+
+
+def test_tie_break_parameter_correction_and_degenerate_cases():
+    """The AIC-type correction (Vuong 1989, §5): identical calibrated models (Δ = 0) are
+    never separated whatever their parameter counts (z = 0); a candidate whose every
+    calibration run failed (residual all NaN) loses to a finite one; a residual with
+    misaligned features is refused naming the candidate."""
+    rng = np.random.default_rng(23)
+    res, null = _calibrated_pair(rng, 0.0, lambda s: np.zeros(s), lambda s: np.zeros(s))
+    out = R.compare_calibrated(res, null, n_params={"a": 1, "b": 2})
+    assert out["best"] == "a" and out["winner"] is None and out["comparisons"]["b"]["z"] == 0.0
+    res["b"] = xr.full_like(res["b"], np.nan)
+    out = R.compare_calibrated(res, null)
+    assert out["winner"] == "a" and out["joint_error"]["b"] == np.inf
+    bad = res["a"].assign_coords(feature=[f"g{i}" for i in range(res["a"].sizes["feature"])])
+    with pytest.raises(R.RankError, match="'b'.*feature"):
+        R.compare_calibrated({"a": res["a"], "b": bad}, null)
+    with pytest.raises(R.RankError, match="at least two"):
+        R.compare_calibrated({"a": res["a"]}, null)
+
+
+def test_rank_lists_the_non_separated_contenders_up_to_max():
+    """Step 4 → step 5: a residual of 12 σ along the common direction of three
+    signatures with pairwise cosine ≈ 0.6 is 'unexplained'; ``contenders`` holds the
+    top label first and the runner-up (max 2), or all three (max 3); a top separated
+    from the others (20 σ along k0) has none."""
+    rng = np.random.default_rng(24)
+    S, noise = _problem(rng, n_cand=4)
+    n = S.sizes["hour"] * S.sizes["feature"]
+    base = rng.standard_normal(n)
+    base /= np.linalg.norm(base)
+    V = S.values.copy()
+    for k in range(3):
+        o = rng.standard_normal(n)
+        o -= base * (base @ o)
+        V[k] = (np.sqrt(0.6) * base + np.sqrt(0.4) * o / np.linalg.norm(o)).reshape(V.shape[1:])
+    S = S.copy(data=V)
+    r = _resid(noise, S).copy()
+    r.values += 12.0 * base.reshape(r.shape)
+    two = R.detect_and_rank(r, S, _null(noise, S, n_seed=8))
+    assert two.verdict == R.UNEXPLAINED and len(two.contenders) == 2
+    assert two.contenders[0] == two.ambiguous[0] and set(two.contenders) <= {"k0", "k1", "k2"}
+    three = R.detect_and_rank(r, S, _null(noise, S, n_seed=8), max_contenders=3)
+    assert set(three.contenders) == {"k0", "k1", "k2"}
+    r2 = _resid(noise, S).copy()  # 20 σ along k0 alone: p₁² − p₂² ≈ 400 − 144, z_sep ≈ 8
+    r2.values += 20.0 * (V[0].ravel() / np.linalg.norm(V[0])).reshape(r2.shape)
+    sep = R.detect_and_rank(r2, S, _null(noise, S, n_seed=8))
+    assert sep.verdict == "k0" and sep.contenders is None and sep.ambiguous is None
+    off = R.detect_and_rank(r, S, _null(noise, S, n_seed=8), separate=False)
+    assert off.verdict in ("k0", "k1", "k2") and off.contenders is None
+    with pytest.raises(R.RankError, match="max_contenders"):
+        R.detect_and_rank(r, S, _null(noise, S), max_contenders=1)
+
+
+def test_diagnosis_settings_validate_separation_and_tie_break_naming_the_key():
+    """diagnosis.separation / diagnosis.tie_break: nested keys merge over the defaults;
+    a bad value or unknown key raises a ValueError naming it."""
+    from mooredsim.diagnosis import run as DR
+
+    st = DR.settings({"tie_break": {"max_candidates": 3}})
+    assert st["tie_break"] == {"method": "calibrate", "max_candidates": 3}
+    assert st["separation"] == {"enabled": True, "alpha": None}
+    for cfg, key in (({"tie_break": {"method": "vote"}}, "tie_break.method"),
+                     ({"tie_break": {"max_candidates": 5}}, "tie_break.max_candidates"),
+                     ({"separation": {"alpha": 1.5}}, "separation.alpha"),
+                     ({"separation": {"enabled": "yes"}}, "separation.enabled"),
+                     ({"separation": {"level": 0.1}}, "diagnosis.separation: unknown")):
+        with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+            DR.settings(cfg)
+
+
+def _tie_problem(rng, winner_offset: float):
+    """A diagnosis whose ranking cannot separate two candidates (a 10 σ residual along the
+    bisector of signatures with cosine 0.6) and whose calibrations are faked: candidate
+    ``beta`` calibrated leaves the pure measurement noise ε, ``alpha`` leaves ε plus a
+    ``winner_offset`` σ misfit."""
+    import types
+
+    from mooredsim.diagnosis import run as DR
+
+    bands = [B.Band("infragravity", 0.002, 0.02, "long waves"), B.Band("wind_sea", 0.1, 0.33, "wind sea")]
+    names = Z.feature_names(bands, targeted=False)
+    hours = ["H0", "H1", "H2"]
+    n_seed = 8
+    coords = {"hour": hours, **Z.feature_coords(names)}
+    base = xr.DataArray(rng.standard_normal((n_seed, 3, len(names))), dims=("seed", "hour", "feature"),
+                        coords={"seed": np.arange(n_seed), **coords})
+    sigma = Z.noise_scale(base)
+    null = Z.null_residuals(base)
+    a = rng.standard_normal((3, len(names)))
+    a /= np.linalg.norm(a)
+    o = rng.standard_normal(a.shape)
+    o -= a * np.sum(a * o)
+    b = 0.6 * a + 0.8 * o / np.linalg.norm(o)
+    mid = (a + b) / np.linalg.norm(a + b)
+    S = xr.DataArray(np.stack([a, b]), dims=("candidate", "hour", "feature"),
+                     coords={"candidate": ["alpha@1", "beta@1"], **coords})
+    cands = [SG.Candidate("alpha", "test effect a", effect="eff_a", parameter="s", dose=1.0, off=0.0, bounds=(0.0, 5.0)),
+             SG.Candidate("beta", "test effect b", effect="eff_b", parameter="s", dose=1.0, off=0.0, bounds=(0.0, 5.0))]
+    eps = rng.standard_normal((3, len(names)))
+    scale = (sigma * np.sqrt(1.0 + 1.0 / n_seed)).values
+    measured = base.mean("seed") + xr.DataArray((eps + 10.0 * mid) * scale[None], dims=("hour", "feature"),
+                                                coords=coords)
+    d = rng.standard_normal(eps.shape)
+    d *= winner_offset / np.linalg.norm(d)
+    calibrated = {"alpha": eps + d, "beta": eps}
+    setup = types.SimpleNamespace(effects={}, sensor_cfg={}, seeds=list(range(n_seed)), bands=bands, hour_ids=hours,
+                                  analysis_cfg={})
+    prep = DR.Prepared(base, sigma, null, S, cands)
+
+    def fake_calibrate(setup_, measured_, sigma_, cand, **kw):
+        r = xr.DataArray(calibrated[cand.name], dims=("hour", "feature"), coords=coords)
+        return {"candidate": cand.name, "effect": cand.effect, "parameter": "s", "value": 2.0, "bounds": [0.0, 5.0],
+                "parameters": {"s": 2.0}, "parameter_bounds": {"s": [0.0, 5.0]}, "predicted": 1.0,
+                "error_before": 5.0,
+                "error_after": float((r ** 2).mean()), "error_strength_only": float((r ** 2).mean()),
+                "evaluations": [{"stage": "strength", "params": {"s": 2.0}, "error": float((r ** 2).mean())}],
+                "effects": {cand.effect: {"s": 2.0}}, "sensor": {}, "config_line": f"{cand.effect}: {{s: 2.0}}",
+                "n_parameters": 1, "residual_z": r}
+
+    return DR, setup, prep, measured, fake_calibrate
+
+
+def test_tie_break_names_the_candidate_whose_calibration_fits_better(monkeypatch):
+    """The diagnosis end to end with faked calibrations (no solver): the ranking cannot
+    separate alpha and beta (step 4), so both are calibrated; beta's calibrated residual
+    is the noise alone and alpha's is 14 σ off (λ ≈ 98, z ≈ 7 > 2.5): beta is named,
+    its calibration is the diagnosis's, alpha's calibrated version enters the history,
+    and the words say that the tie-break named it with both calibrated errors.  With
+    ``tie_break.method: none`` (or a 0 σ difference) the verdict stays 'unexplained'
+    and the words list both remaining candidates."""
+    rng = np.random.default_rng(31)
+    DR, setup, prep, measured, fake = _tie_problem(rng, 14.0)
+    calls = []
+    monkeypatch.setattr(DR, "calibrate", lambda *a, **k: calls.append(a[3].name) or fake(*a, **k))
+    monkeypatch.setattr(DR, "error_of", lambda *a, **k: (3.0, None))
+    d = DR.diagnose(setup, measured, prepared=prep, do_calibrate=False)
+    assert d.ranking.ambiguous is not None and d.ranking.verdict_single in ("alpha", "beta")
+    assert sorted(calls) == ["alpha", "beta"]
+    assert d.ranking.verdict == "beta" and d.ranking.verdict_signature == "beta@1"
+    assert d.calibration["candidate"] == "beta" and d.summary["calibration"]["candidate"] == "beta"
+    assert "residual_z" not in d.summary["calibration"]
+    assert d.ranking.tie_break["comparisons"]["alpha@1"]["z"] > d.ranking.tie_break["threshold"]
+    labels = [h["label"] for h in d.history]
+    assert any(lab.startswith("+ beta calibrated") for lab in labels)
+    assert any(lab.startswith("  tie-break: + alpha calibrated") for lab in labels)
+    assert "named by the tie-break" in d.text and "beta" in d.text and "alpha" in d.text
+    calls.clear()
+    none = DR.diagnose(setup, measured, prepared=prep, tie_break={"method": "none"})
+    assert none.ranking.verdict == R.UNEXPLAINED and not calls and none.ranking.tie_break is None
+    DR2, setup2, prep2, measured2, fake2 = _tie_problem(np.random.default_rng(31), 0.0)
+    monkeypatch.setattr(DR2, "calibrate", fake2)
+    tie = DR2.diagnose(setup2, measured2, prepared=prep2, do_calibrate=False)
+    assert tie.ranking.verdict == R.UNEXPLAINED and tie.calibration is None
+    assert "not separated either" in tie.text and "remaining candidates: alpha and beta" in tie.text

@@ -85,21 +85,29 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
     parameter_bounds (name → [lo, hi]), error_before, error_after, error_strength_only
     (the stage-1 optimum), evaluations (list of {stage, params, error[, failed]}, in
     order), effects (the calibrated effects mapping), sensor (the calibrated sensor
-    config), config_line (what ``mooredsim add-effect`` writes).
+    config), config_line (what ``mooredsim add-effect`` writes), n_parameters (how many
+    were calibrated) and residual_z (the residual (hour, feature) of the measurement
+    against the calibrated model, noise-floor units; an xarray object, not JSON, used by
+    the tie-break :func:`mooredsim.diagnosis.rank.compare_calibrated`; None when every
+    run failed).
     """
     if error_before is None:
         error_before, _ = error_of(setup, measured, sigma, setup.effects, setup.sensor_cfg, user_modules=user_modules)
     evals: list[dict] = []
     cache: dict[tuple, float] = {}
+    feats: dict[tuple, xr.DataArray] = {}
     shape0 = {p.name: float(p.default) for p in candidate.shape if p.default is not None}
     missing = [p.name for p in candidate.shape if p.default is None]
     if missing:
         raise SignatureError(f"candidate {candidate.name!r}: shape parameter(s) {missing} need a default "
                              "(the start of the calibration)")
 
+    def key_of(strength, shape):
+        return (None if strength is None else round(float(strength), 12),
+                tuple(sorted((k, round(float(v), 12)) for k, v in shape.items())))
+
     def J(strength, shape, stage):
-        key = (None if strength is None else round(float(strength), 12),
-               tuple(sorted((k, round(float(v), 12)) for k, v in shape.items())))
+        key = key_of(strength, shape)
         if key in cache:
             return cache[key]
         eff, sen = candidate.apply(setup.effects, setup.sensor_cfg, strength, shape)
@@ -107,7 +115,8 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
         params.update({k: float(v) for k, v in shape.items()})
         rec = {"stage": stage, "params": params}
         try:
-            err, _ = error_of(setup, measured, sigma, eff, sen, user_modules=user_modules)
+            err, F = error_of(setup, measured, sigma, eff, sen, user_modules=user_modules)
+            feats[key] = F
         except SignatureError as e:
             err = math.inf
             rec["failed"] = str(e)
@@ -165,6 +174,7 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
             if candidate.effect else None)
     params = {} if candidate.parameter is None else {candidate.parameter: best_v}
     params.update(best_shape)
+    F_best = feats.get(key_of(best_v, best_shape))
     return {
         "candidate": candidate.name, "effect": candidate.effect, "parameter": candidate.parameter,
         "value": best_v, "bounds": list(candidate.bounds) if candidate.bounds else None,
@@ -173,4 +183,6 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
         "predicted": predicted, "error_before": float(error_before), "error_after": float(best_err),
         "error_strength_only": float(stage1_err),
         "evaluations": evals, "effects": eff, "sensor": sen, "config_line": line,
+        "n_parameters": len(params),
+        "residual_z": None if F_best is None else Z.residual_z(measured, F_best, sigma),
     }

@@ -46,6 +46,26 @@ analysis*, §2.1):
    diagnosis-2 sweep), and the verdict is ``"unexplained"`` with both named in the table
    (``separation_z``, ``runner_up``) and in the words.
 
+5. Tie-break by calibration (:func:`compare_calibrated`, run by
+   :mod:`mooredsim.diagnosis.run` when ``diagnosis.tie_break.method`` is ``calibrate``):
+   where step 4 cannot separate the top candidate from its runner-up, each of the
+   non-separated candidates (``Ranking.contenders``, at most ``max_contenders``) is
+   added and calibrated, and the discriminating experiment is "add it and watch the
+   error fall": with the calibrated residuals ``r_k`` (hour, feature) in noise-floor
+   units, the log-likelihood ratio of the best calibrated fit b against candidate k is
+   ``λ_k = ½ (Σ r_k² − Σ r_b²) − (p_b − p_k)`` (p the number of calibrated parameters,
+   the AIC-type correction of Vuong 1989, §5, for non-nested models of different
+   size).  Both residuals share the same measurement noise ε, so
+   ``r_k² − r_b² = Δ (r_k + r_b)`` with ``Δ = r_k − r_b`` = the difference of the two
+   calibrated model means (known, no noise of the measurement in it): λ_k is *linear*
+   in ε, ``∂λ_k/∂ε = Δ``, and its variance is ``Σ_h E[(Δ_h·ε_h)²]``, estimated from the
+   null residuals as v_k of step 2 (never below ‖Δ‖², the value for independent unit
+   features).  The best calibrated candidate is named when ``z_k = λ_k / √Var``
+   exceeds the one-sided t quantile at ``α / (K − 1)`` (ν degrees of freedom, Bonferroni
+   over the K − 1 comparisons) against every other contender; otherwise the verdict
+   stays ``"unexplained"`` and the words list the candidates left with their
+   calibrated errors.
+
 Verdict: the best detected candidate; or, if none is detected, ``"unexplained"`` when
 the global test fires and ``"nothing detectable"`` otherwise — never the best of bad
 matches.  A detected candidate not separated from the runner-up (step 4) gives
@@ -93,6 +113,9 @@ class Ranking:
     separation_threshold: float | None = None
     ambiguous: tuple | None = None  # (top, runner-up) signature labels when not separated
     verdict_single: str | None = None  # the verdict without step 4 (for comparison)
+    separation_alpha: float | None = None  # the α of step 4 (and of the tie-break)
+    contenders: tuple | None = None  # signature labels not separated from the top one (top first)
+    tie_break: dict | None = None  # outcome of step 5 (:func:`compare_calibrated` + calibrations)
 
     def to_dict(self) -> dict:
         return {
@@ -110,6 +133,9 @@ class Ranking:
             "separation_threshold": self.separation_threshold,
             "ambiguous": list(self.ambiguous) if self.ambiguous else None,
             "verdict_single": self.verdict_single,
+            "separation_alpha": self.separation_alpha,
+            "contenders": list(self.contenders) if self.contenders else None,
+            "tie_break": self.tie_break,
             "candidates": self.table.to_dict(orient="records"),
         }
 
@@ -142,16 +168,26 @@ def _base(label: str) -> str:
 
 
 def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, signed=(), alpha: float = 0.01,
-                    separate: bool = True) -> Ranking:
+                    separate: bool = True, separation_alpha: float | None = None,
+                    max_contenders: int = 2) -> Ranking:
     """Detection test and ranking (module docstring).
 
     ``signed``: candidate names whose amplitude may take either sign.  ``alpha``: the
     family-wise false-alarm probability of the detection (default 1 %).  ``separate``:
     apply step 4 (the top candidate must beat the runner-up, another candidate; labels
-    ``name@dose`` of one candidate count as one candidate).
+    ``name@dose`` of one candidate count as one candidate).  ``separation_alpha``: the
+    one-sided level of step 4 (None: ``alpha``).  ``max_contenders``: when step 4 does
+    not separate, ``Ranking.contenders`` lists the top signature and the best signature
+    of each other detected candidate not separated from it either, at most this many
+    in all (the candidates step 5 calibrates).
     """
     if not 0 < alpha < 1:
         raise RankError(f"alpha must be in (0, 1), got {alpha}")
+    sep_alpha = alpha if separation_alpha is None else float(separation_alpha)
+    if not 0 < sep_alpha < 1:
+        raise RankError(f"separation alpha must be in (0, 1), got {separation_alpha}")
+    if int(max_contenders) < 2:
+        raise RankError(f"max_contenders must be at least 2 (the top candidate and its runner-up), got {max_contenders}")
     rv, Sv, Nv, mask, names = _aligned(r, S, null)
     signed = set(signed)
     unknown = signed - set(names)
@@ -203,7 +239,7 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
                      * np.sqrt(1.0 + 1.0 / n_null))
         g_thr = max(g_thr, pred)
     g_det = rr > g_thr
-    sep_z = sep_thr = ambiguous = None
+    sep_z = sep_thr = ambiguous = contenders = None
     if table["detected"].any():
         verdict = str(table.loc[0, "candidate"])
     else:
@@ -216,8 +252,9 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
     if verdict not in (NOTHING, UNEXPLAINED):
         top = table.iloc[0]
         rivals = table[(table["detected"]) & (table["candidate"].map(_base) != _base(top["candidate"]))]
-        if len(rivals):
-            sec = rivals.iloc[0]
+        rivals = rivals.loc[~rivals["candidate"].map(_base).duplicated()]  # the best signature of each
+
+        def z_against(sec) -> float:
             p1, p2 = float(top["projection"]), float(sec["projection"])
             P1, P2 = null_proj[str(top["candidate"])], null_proj[str(sec["candidate"])]
             v1 = float(np.sum(np.mean(P1 ** 2, axis=0)))
@@ -225,17 +262,29 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
             c12 = float(np.sum(np.mean(P1 * P2, axis=0)))
             var = 4.0 * (p1 * p1 * v1 + p2 * p2 * v2 - 2.0 * p1 * p2 * c12)
             d = p1 * p1 - p2 * p2
-            sep_z = float(d / np.sqrt(var)) if var > 0 else (np.inf if d > 0 else 0.0)
-            sep_thr = float(stats.t.isf(alpha, max(nu, 1)))
+            return float(d / np.sqrt(var)) if var > 0 else (np.inf if d > 0 else 0.0)
+
+        if len(rivals):
+            sec = rivals.iloc[0]
+            sep_z = z_against(sec)
+            sep_thr = float(stats.t.isf(sep_alpha, max(nu, 1)))
             table.loc[0, "separation_z"] = sep_z
             table.loc[0, "runner_up"] = str(sec["candidate"])
             if separate and not sep_z > sep_thr:
                 ambiguous = (str(top["candidate"]), str(sec["candidate"]))
                 verdict = UNEXPLAINED
+                cont = [str(top["candidate"]), str(sec["candidate"])]
+                for _, other in rivals.iloc[1:].iterrows():
+                    if len(cont) >= int(max_contenders):
+                        break
+                    if not z_against(other) > sep_thr:
+                        cont.append(str(other["candidate"]))
+                contenders = tuple(cont)
     return Ranking(table=table, verdict=verdict, residual_norm2=rr, n_features=n_feat,
                    global_statistic=rr, global_threshold=g_thr, global_detected=bool(g_det),
                    z_threshold=z_crit, alpha=alpha, null_norm2=null_norm2, separation_z=sep_z,
-                   separation_threshold=sep_thr, ambiguous=ambiguous, verdict_single=verdict_single)
+                   separation_threshold=sep_thr, ambiguous=ambiguous, verdict_single=verdict_single,
+                   separation_alpha=sep_alpha, contenders=contenders)
 
 
 def signature_cosines(S: xr.DataArray) -> xr.DataArray:
@@ -251,3 +300,86 @@ def signature_cosines(S: xr.DataArray) -> xr.DataArray:
     names = S["candidate"].values
     return xr.DataArray(c, dims=("candidate", "candidate_b"),
                         coords={"candidate": names, "candidate_b": names}, attrs={"units": "1"})
+
+
+def compare_calibrated(residuals: dict, null: xr.DataArray, *, n_params: dict | None = None,
+                       alpha: float = 0.01) -> dict:
+    """Step 5 of the module docstring: which calibrated candidate fits best, beyond the noise.
+
+    ``residuals``: label → calibrated residual z ``(hour, feature)`` (noise-floor units,
+    :func:`mooredsim.diagnosis.residuals.residual_z` of the measurement against the
+    model with that candidate at its calibrated parameters); at least two.
+    ``null``: leave-one-seed-out null residuals ``(seed, hour, feature)`` standing for
+    the measurement noise ε.  ``n_params``: label → number of calibrated parameters
+    (default 1 each).  ``alpha``: one-sided level, Bonferroni-split over the K − 1
+    comparisons of the best with the others.
+
+    Returns a JSON-ready dict: ``best`` (the label with the lowest Σ r², the
+    parameter correction included), ``winner`` (``best`` when it beats every other
+    contender, else None), ``threshold``, ``alpha``, ``joint_error`` (label → mean r²
+    over the common finite features), ``n_params`` and ``comparisons`` (label → {lr,
+    z, separated}) for every other contender.  A residual that is not finite anywhere
+    (a calibration whose every run failed) loses to any finite one.
+    """
+    labels = list(residuals)
+    if len(labels) < 2:
+        raise RankError(f"compare_calibrated needs at least two calibrated candidates, got {labels}")
+    if not 0 < alpha < 1:
+        raise RankError(f"alpha must be in (0, 1), got {alpha}")
+    n_params = {lab: 1 for lab in labels} if n_params is None else dict(n_params)
+    missing = [lab for lab in labels if lab not in n_params]
+    if missing:
+        raise RankError(f"n_params: no parameter count for {missing}")
+    if set(null.dims) != {"seed", "hour", "feature"}:
+        raise RankError(f"null residuals need dims (seed, hour, feature), got {null.dims}")
+    ref = residuals[labels[0]]
+    arrays = {}
+    for lab in labels:
+        r = residuals[lab]
+        if set(r.dims) != {"hour", "feature"}:
+            raise RankError(f"calibrated residual of {lab!r} needs dims (hour, feature), got {r.dims}")
+        for d in ("hour", "feature"):
+            a, b = set(map(str, ref[d].values)), set(map(str, r[d].values))
+            if a != b:
+                raise RankError(f"calibrated residual of {lab!r}: {d} labels differ from {labels[0]!r}'s: "
+                                f"{sorted(a ^ b)[:5]}")
+        arrays[lab] = np.asarray(r.sel(hour=ref["hour"], feature=ref["feature"]).transpose("hour", "feature").values,
+                                 float)
+    Nv = np.asarray(null.sel(hour=ref["hour"], feature=ref["feature"]).transpose("seed", "hour", "feature").values,
+                    float)
+    usable = [lab for lab in labels if np.isfinite(arrays[lab]).any()]
+    mask = np.all(np.isfinite(Nv), axis=0)
+    for lab in usable:
+        mask &= np.isfinite(arrays[lab])
+    nu = int(Nv.shape[0] * Nv.shape[1])
+    k_cmp = max(len(labels) - 1, 1)
+    thr = float(stats.t.isf(alpha / k_cmp, max(nu, 1)))
+    if not usable or not mask.any():
+        return {"best": None, "winner": None, "threshold": thr, "alpha": float(alpha),
+                "joint_error": {lab: float("inf") for lab in labels}, "n_params": n_params, "comparisons": {}}
+    N0 = np.where(mask[None], Nv, 0.0)
+    ss = {lab: float(np.sum(np.where(mask, arrays[lab], 0.0) ** 2)) if lab in usable else float("inf")
+          for lab in labels}
+    n_feat = int(mask.sum())
+    # −log-likelihood up to a constant, with the AIC-type parameter correction
+    score = {lab: 0.5 * ss[lab] + float(n_params[lab]) for lab in labels}
+    best = min(labels, key=lambda lab: score[lab])
+    rb = np.where(mask, arrays[best], 0.0)
+    comparisons = {}
+    for lab in labels:
+        if lab == best:
+            continue
+        if lab not in usable:
+            comparisons[lab] = {"lr": float("inf"), "z": float("inf"), "separated": True}
+            continue
+        delta = np.where(mask, arrays[lab], 0.0) - rb  # = (model_b − model_k) / σ: no measurement noise in it
+        lr = score[lab] - score[best]
+        proj = np.sum(N0 * delta[None], axis=2)  # (seed, hour): Δ_h·ε_h
+        var = max(float(np.sum(np.mean(proj ** 2, axis=0))), float(np.sum(delta * delta)))
+        # identical calibrated models (Δ = 0) are observationally equivalent: no evidence
+        z = float(lr / np.sqrt(var)) if var > 0 else 0.0
+        comparisons[lab] = {"lr": float(lr), "z": z, "separated": bool(z > thr)}
+    winner = best if comparisons and all(c["separated"] for c in comparisons.values()) else None
+    return {"best": best, "winner": winner, "threshold": thr, "alpha": float(alpha),
+            "joint_error": {lab: (ss[lab] / n_feat if np.isfinite(ss[lab]) else float("inf")) for lab in labels},
+            "n_params": {lab: int(n_params[lab]) for lab in labels}, "comparisons": comparisons}

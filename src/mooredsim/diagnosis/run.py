@@ -54,15 +54,50 @@ DEFAULTS = {
     "sensor": None,  # the model's sensor chain (mooredsim.campaign.sensor); None: campaign.sensor
     "catalog_config_id": None,  # mooring configuration of the model; None: catalog.reference Opt. 1 / row 0
     "min_duration_s": None,  # shortest gap-free record accepted (campaign loader); None: its default
+    # step 4 of mooredsim.diagnosis.rank: the top candidate must beat the runner-up
+    # (enabled), one-sided level alpha (None: the detection's alpha)
+    "separation": {"enabled": True, "alpha": None},
+    # step 5: where step 4 does not separate, calibrate the top candidate and its
+    # non-separated runner-up(s), at most max_candidates, and name the one whose
+    # calibrated error is lower beyond the noise ("calibrate"), or stop at
+    # "unexplained" ("none")
+    "tie_break": {"method": "calibrate", "max_candidates": 2},
 }
+
+#: the values of ``diagnosis.tie_break.method``
+TIE_BREAK_METHODS = ("calibrate", "none")
 
 
 def settings(diag_cfg: dict | None) -> dict:
+    """The diagnosis settings: ``DEFAULTS`` updated by ``diag_cfg`` (the nested
+    ``separation`` and ``tie_break`` mappings key by key); a ValueError names any
+    unknown key or bad value."""
     out = copy.deepcopy(DEFAULTS)
     unknown = set(diag_cfg or {}) - set(DEFAULTS)
     if unknown:
         raise ValueError(f"diagnosis: unknown key(s) {sorted(unknown)}; known: {sorted(DEFAULTS)}")
-    out.update(diag_cfg or {})
+    for k, v in (diag_cfg or {}).items():
+        if k in ("separation", "tie_break"):
+            if v is None:
+                continue
+            if not isinstance(v, dict):
+                raise ValueError(f"diagnosis.{k}: a mapping is needed, got {v!r}")
+            bad = set(v) - set(DEFAULTS[k])
+            if bad:
+                raise ValueError(f"diagnosis.{k}: unknown key(s) {sorted(bad)}; known: {sorted(DEFAULTS[k])}")
+            out[k].update(v)
+        else:
+            out[k] = v
+    sep, tb = out["separation"], out["tie_break"]
+    if not isinstance(sep["enabled"], bool):
+        raise ValueError(f"diagnosis.separation.enabled: true or false, got {sep['enabled']!r}")
+    if sep["alpha"] is not None and not (isinstance(sep["alpha"], (int, float)) and 0 < float(sep["alpha"]) < 1):
+        raise ValueError(f"diagnosis.separation.alpha: a number in (0, 1) or null, got {sep['alpha']!r}")
+    if tb["method"] not in TIE_BREAK_METHODS:
+        raise ValueError(f"diagnosis.tie_break.method: one of {list(TIE_BREAK_METHODS)}, got {tb['method']!r}")
+    mc = tb["max_candidates"]
+    if isinstance(mc, bool) or not isinstance(mc, int) or not 2 <= mc <= 3:
+        raise ValueError(f"diagnosis.tie_break.max_candidates: an integer 2 or 3, got {mc!r}")
     return out
 
 
@@ -218,23 +253,44 @@ def _prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_module
 def diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha: float = 0.01, do_calibrate: bool = True,
              max_evals: int = 8, max_evals_shape: int = 12, library=None, candidate_names=None, user_modules=(), hour_events=None,
              baseline_label: str = "baseline", prepared: Prepared | None = None,
-             measured_records: dict | None = None, workers: int = 1) -> Diagnosis:
+             measured_records: dict | None = None, workers: int = 1, separation: dict | None = None,
+             tie_break: dict | None = None, calibration_seeds: int | None = None) -> Diagnosis:
     """Run step 3 of the module docstring on a setup and measured features
     (``measured_records``, hour_id → record, adds the BHA deficits of the 27 PDFs).
 
-    ``workers`` > 1 runs the model runs (baseline, signatures, calibration evaluations)
-    on that many processes (:func:`mooredsim.diagnosis.signatures.worker_pool`); the
-    result is bit-identical to the serial one."""
+    ``separation`` and ``tie_break``: the mappings of ``diagnosis.separation`` and
+    ``diagnosis.tie_break`` (defaults in :data:`DEFAULTS`; steps 4 and 5 of
+    :mod:`mooredsim.diagnosis.rank`).  The tie-break calibrates its candidates whatever
+    ``do_calibrate`` says (the calibration *is* its experiment); the winner's
+    calibration is then the diagnosis's.  ``calibration_seeds``: the calibrations
+    (and the tie-break) run on the first that many of the setup's seeds (None: all).
+
+    ``workers`` > 1 runs the model runs (baseline, signatures, calibration evaluations,
+    the tie-break's calibrations) on that many processes
+    (:func:`mooredsim.diagnosis.signatures.worker_pool`); the result is bit-identical
+    to the serial one."""
+    st = settings({"separation": separation, "tie_break": tie_break})
     with SG.worker_pool(setup, workers):
         return _diagnose(setup, measured, alpha=alpha, do_calibrate=do_calibrate, max_evals=max_evals,
                          max_evals_shape=max_evals_shape, library=library, candidate_names=candidate_names,
                          user_modules=user_modules, hour_events=hour_events, baseline_label=baseline_label,
-                         prepared=prepared, measured_records=measured_records)
+                         prepared=prepared, measured_records=measured_records, separation=st["separation"],
+                         tie_break=st["tie_break"], calibration_seeds=calibration_seeds)
+
+
+def _calibration_setup(setup: SG.Setup, calibration_seeds: int | None) -> SG.Setup:
+    if calibration_seeds is None or int(calibration_seeds) >= len(setup.seeds):
+        return setup
+    if int(calibration_seeds) < 1:
+        raise ValueError(f"calibration_seeds must be at least 1, got {calibration_seeds}")
+    out = copy.copy(setup)
+    out.seeds = list(setup.seeds[:int(calibration_seeds)])
+    return out
 
 
 def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, max_evals, max_evals_shape,
               library, candidate_names, user_modules, hour_events, baseline_label, prepared,
-              measured_records) -> Diagnosis:
+              measured_records, separation, tie_break, calibration_seeds) -> Diagnosis:
     if prepared is None:
         prepared = _prepare(setup, library=library, candidate_names=candidate_names, user_modules=user_modules)
     base, sigma, null, S, used = (prepared.baseline, prepared.sigma, prepared.null, prepared.signatures,
@@ -242,7 +298,9 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
     z = Z.residual_z(measured, base, sigma)
     rmap = Z.residual_map(z, measured, base, hour_events=hour_events)
     labels = [str(x) for x in S["candidate"].values]
-    ranking = R.detect_and_rank(z, S, null, signed=[lab for lab, c in zip(labels, used) if c.signed], alpha=alpha)
+    ranking = R.detect_and_rank(z, S, null, signed=[lab for lab, c in zip(labels, used) if c.signed], alpha=alpha,
+                                separate=bool(separation["enabled"]), separation_alpha=separation["alpha"],
+                                max_contenders=int(tie_break["max_candidates"]))
     ranking.table["effect_candidate"] = [SG.base_name(x) for x in ranking.table["candidate"]]
     if ranking.verdict_single not in (None, R.NOTHING, R.UNEXPLAINED):
         ranking.verdict_single = SG.base_name(ranking.verdict_single)
@@ -261,16 +319,24 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
     calib = None
     dosed = None
     by_label = dict(zip(labels, used))
+    cal_setup = _calibration_setup(setup, calibration_seeds)
+    losers: dict = {}
+    if ranking.contenders and tie_break["method"] == "calibrate":
+        calib, losers = _tie_break(cal_setup, measured, sigma, null, ranking, by_label, z,
+                                   max_evals=max_evals, max_evals_shape=max_evals_shape, user_modules=user_modules,
+                                   error_before=err0 if cal_setup is setup else None)
     if ranking.verdict not in (R.NOTHING, R.UNEXPLAINED):
         top = by_label[ranking.verdict_signature]
         eff, sen = top.apply(setup.effects, setup.sensor_cfg)
         dosed, _ = error_of(setup, measured, sigma, eff, sen, user_modules=user_modules)
         label = f"+ {top.name}" + (f" ({top.parameter} = {top.dose:.3g})" if top.parameter else "")
         hist.append(H.entry(label, eff, dosed, floor, extra={"sensor": sen}))
-        if do_calibrate:
+        if do_calibrate and calib is None:
             amp = float(ranking.table.iloc[0]["amplitude"])
-            calib = calibrate(setup, measured, sigma, top, amplitude=amp, error_before=err0,
+            calib = calibrate(cal_setup, measured, sigma, top, amplitude=amp,
+                              error_before=err0 if cal_setup is setup else None,
                               max_evals=max_evals, max_evals_shape=max_evals_shape, user_modules=user_modules)
+        if calib is not None:
             calib["noise_floor"] = floor
             if top.parameter is not None:
                 for k, ev in enumerate(calib["evaluations"], start=1):  # every evaluation of the search
@@ -280,11 +346,51 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
                                         eff_k, ev["error"], floor, extra={"sensor": sen_k}))
                 hist.append(H.entry(f"+ {top.name} calibrated ({_params_text(calib['parameters'])})",
                                     calib["effects"], calib["error_after"], floor, extra={"sensor": calib["sensor"]}))
+    for lab, c in losers.items():  # the tie-break's other calibrated versions of the model
+        name = SG.base_name(lab)
+        hist.append(H.entry(f"  tie-break: + {name} calibrated ({_params_text(c['parameters'])})", c["effects"],
+                            c["error_after"], floor, extra={"sensor": c["sensor"]}))
     text = W.summary_text(rmap, ranking, setup.bands, calib)
     d = Diagnosis(setup, measured, base, sigma, z, rmap, S, used, ranking, calib, hist, text, bha=bha,
                   dosed_error=dosed)
     d.summary = summary_of(d)
     return d
+
+
+def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, by_label: dict, z, *,
+               max_evals: int, max_evals_shape: int, user_modules, error_before) -> tuple[dict | None, dict]:
+    """Step 5 of :mod:`mooredsim.diagnosis.rank`: calibrate each of ``ranking.contenders``
+    (strength and shape, :func:`mooredsim.diagnosis.calibrate.calibrate`, on the worker
+    pool of the caller) and compare the calibrated fits
+    (:func:`mooredsim.diagnosis.rank.compare_calibrated`, at the separation's α).
+
+    Sets ``ranking.tie_break`` (JSON-ready) and, when one candidate wins, the verdict and
+    its signature.  Returns (the winner's calibration or None, the other contenders'
+    calibrations by label)."""
+    cals: dict = {}
+    tb = ranking.table
+    for lab in ranking.contenders:
+        row = tb[tb["candidate"] == lab]
+        amp = float(row.iloc[0]["amplitude"]) if len(row) else None
+        cals[lab] = calibrate(cal_setup, measured, sigma, by_label[lab], amplitude=amp, error_before=error_before,
+                              max_evals=max_evals, max_evals_shape=max_evals_shape, user_modules=user_modules)
+        if error_before is None:
+            error_before = cals[lab]["error_before"]
+    resid = {lab: (c["residual_z"] if c["residual_z"] is not None else xr.full_like(z, np.nan))
+             for lab, c in cals.items()}
+    cmp = R.compare_calibrated(resid, null, n_params={lab: c["n_parameters"] for lab, c in cals.items()},
+                               alpha=float(ranking.separation_alpha))
+    cmp["calibrated"] = {lab: {"candidate": c["candidate"], "parameters": c["parameters"],
+                               "error_before": c["error_before"], "error_after": c["error_after"],
+                               "n_evaluations": len(c["evaluations"])} for lab, c in cals.items()}
+    cmp["seeds"] = list(cal_setup.seeds)
+    ranking.tie_break = cmp
+    winner = cmp["winner"]
+    if winner is None:
+        return None, cals
+    ranking.verdict_signature = winner
+    ranking.verdict = SG.base_name(winner)
+    return cals[winner], {lab: c for lab, c in cals.items() if lab != winner}
 
 
 def _params_text(params: dict) -> str:
@@ -315,7 +421,7 @@ def summary_of(d: Diagnosis) -> dict:
         out["bha_joint_floor_mean"] = float(d.bha["bha_joint_floor_mean"].mean())
         out["bha_largest_deficits_z"] = {str(k): float(v) for k, v in worst.head(5).items() if np.isfinite(v)}
     if d.calibration:
-        c = {k: v for k, v in d.calibration.items() if k not in ("effects", "sensor")}
+        c = {k: v for k, v in d.calibration.items() if k not in ("effects", "sensor", "residual_z")}
         out["calibration"] = c
         out["joint_error_calibrated"] = d.calibration["error_after"]
         out["error_reduction"] = 1.0 - d.calibration["error_after"] / d.history[0]["joint_error"]
@@ -422,6 +528,7 @@ def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnos
                  max_evals=int(st["max_evals"]), max_evals_shape=int(st["max_evals_shape"]), candidate_names=st["candidates"],
                  user_modules=cfg["simulation"].get("user_effect_modules") or (),
                  hour_events=[h.get("event", "") for h in hours],
+                 separation=st["separation"], tie_break=st["tie_break"],
                  measured_records={h: max(camp.segments.get(h) or [camp.records[h]], key=lambda r: r.sizes["time"])
                                    for h in setup.hour_ids}, workers=workers)
     write_diagnosis(d, outdir, ledger=ledger, figures=figures)

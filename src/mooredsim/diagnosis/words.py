@@ -5,7 +5,10 @@ the model's energy is off (``exp`` of the mean log ratio, measured / model), the
 and events where it holds, and what the top candidate explains — e.g.
 "surge and sway energy in the infragravity band (0.0017–0.0085 Hz) is 4.1× too low in
 the model in every hour of event E; slow_drift explains 80 % of the residual (z = 12.3,
-threshold 3.1)".  A cell counts when its |z| exceeds ``z_cell`` (default 3).
+threshold 3.1)".  A cell counts when its |z| exceeds ``z_cell`` (default 3).  Where the
+ranking could not separate its top candidates and the tie-break calibrated them (step 5
+of :mod:`mooredsim.diagnosis.rank`), the words give each calibrated joint error and
+whether the calibrations told them apart.
 """
 
 from __future__ import annotations
@@ -86,9 +89,34 @@ def describe_residual(rmap: xr.Dataset, bands=None, *, z_cell: float = 3.0, max_
     return out
 
 
+def _base(label: str) -> str:
+    return str(label).split("@", 1)[0]
+
+
+def describe_tie_break(ranking: Ranking) -> str:
+    """The tie-break in one clause ('' when it did not run)."""
+    tb = ranking.tie_break
+    if not tb:
+        return ""
+    err = tb.get("joint_error") or {}
+    cal = tb.get("calibrated") or {}
+    errs = ", ".join(f"{_base(lab)} {cal.get(lab, {}).get('error_after', err.get(lab, float('nan'))):.2f}"
+                     for lab in sorted(err, key=lambda k: err[k]))
+    before = next((c["error_before"] for c in cal.values() if "error_before" in c), None)
+    head = (f"calibrated, the joint errors (baseline {before:.2f}) are {errs}" if before is not None
+            else f"calibrated, the joint errors are {errs}")
+    zs = "; ".join(f"{_base(lab)} z = {c['z']:.1f}" for lab, c in (tb.get("comparisons") or {}).items())
+    if tb.get("winner"):
+        return (f"{head}: {_base(tb['winner'])} fits better than the others beyond the noise "
+                f"({zs}, threshold {tb['threshold']:.1f})")
+    return (f"{head}: the calibrated fits are not separated either ({zs} ≤ {tb['threshold']:.1f}); "
+            f"remaining candidates: {_join([_base(lab) for lab in err])}")
+
+
 def describe_ranking(ranking: Ranking) -> str:
     """One sentence: the named effect and what it explains, or why none is named."""
     t = ranking.table
+    tbk = describe_tie_break(ranking)
     if ranking.verdict == NOTHING:
         return (f"nothing detectable: the residual (‖r‖² = {ranking.residual_norm2:.0f} over "
                 f"{ranking.n_features} features) is within the noise floor (threshold "
@@ -98,7 +126,8 @@ def describe_ranking(ranking: Ranking) -> str:
         return (f"something is missing that no candidate explains: {a} and {b} both clear the detection "
                 f"test (z > {ranking.z_threshold:.1f}) but neither explains the residual better than the other "
                 f"beyond its noise (separation z = {ranking.separation_z:.1f} ≤ {ranking.separation_threshold:.1f}); "
-                f"the missing effect may have a form the library lacks")
+                + (f"{tbk}; " if tbk else "")
+                + "the missing effect may have a form the library lacks")
     if ranking.verdict == UNEXPLAINED:
         best = t.iloc[0]
         return (f"something is missing that no candidate explains: ‖r‖² = {ranking.residual_norm2:.0f} "
@@ -109,6 +138,12 @@ def describe_ranking(ranking: Ranking) -> str:
     msg = (f"{top[name_col]} explains {100 * top['explained']:.0f} % of the residual "
            f"(z = {top['z']:.1f}, threshold {ranking.z_threshold:.1f}; signature {top['candidate']})")
     others = t[(t["detected"]) & (t[name_col] != top[name_col])].drop_duplicates(name_col)
+    if tbk and ranking.ambiguous:
+        a, b = ranking.ambiguous
+        msg = (f"{ranking.verdict} is named by the tie-break: {_base(a)} and {_base(b)} both clear the detection "
+               f"test (z > {ranking.z_threshold:.1f}) and the ranking does not separate them (separation z = "
+               f"{ranking.separation_z:.1f} ≤ {ranking.separation_threshold:.1f}); {tbk}")
+        return msg
     if len(others):
         msg += "; also above the threshold: " + ", ".join(
             f"{getattr(r, name_col)} ({100 * r.explained:.0f} %)" for r in others.itertuples())
