@@ -48,8 +48,8 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
     import mooredsim.mooring.layout as layout
     import mooredsim.solver.run as run
 
-    calls = {"forcing": [], "system": 0, "runs": 0}
-    real_forcing, real_system, real_run = run.prepare_forcing, layout.build_system, run.run_system
+    calls = {"forcing": [], "system": 0, "runs": 0, "batches": 0}
+    real_forcing, real_system, real_batch = run.prepare_forcing, layout.build_system, run.simulate_batch
 
     def forcing(cfg, hydro, hour, hour_index, seed):
         calls["forcing"].append((hour["hour_id"], seed))
@@ -59,13 +59,14 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
         calls["system"] += 1
         return real_system(*a, **k)
 
-    def one(*a, **k):
-        calls["runs"] += 1
-        return real_run(*a, **k)
+    def batch(forcing, systems, **k):
+        calls["batches"] += 1
+        calls["runs"] += len(systems)
+        return real_batch(forcing, systems, **k)
 
     monkeypatch.setattr(run, "prepare_forcing", forcing)
     monkeypatch.setattr(layout, "build_system", system)
-    monkeypatch.setattr(run, "run_system", one)
+    monkeypatch.setattr(run, "simulate_batch", batch)
     cfg = jobs.physics_config(quick_cfg)
     cfg["simulation"] = dict(cfg["simulation"], duration_s=300.0, ramp_s=30.0)
     rows = [plan.rows[0], plan.rows[647]]
@@ -74,10 +75,53 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
     assert sorted(calls["forcing"]) == sorted([(h, s) for h in ("E1", "B1") for s in (11, 23)])
     assert calls["system"] == 2 * 2  # configurations × hours
     assert calls["runs"] == 2 * 2 * 2
+    assert calls["batches"] == 2 * 2 == ds.attrs["n_run_batches"]  # one batch per (hour, seed)
     assert ds.sizes == dict(ds.sizes) and (ds.sizes["config"], ds.sizes["hour"], ds.sizes["seed"]) == (2, 2, 2)
     # plan c of E1 has L9, plan b of B1 has not
     assert np.isfinite(float(ds["line_tension_max"].sel(config=0, hour="E1", seed=11, line="L9")))
     assert np.isnan(float(ds["line_tension_max"].sel(config=0, hour="B1", seed=11, line="L9")))
+
+
+#: store attributes that are CPU/wall measurements (differ between two runs of a job)
+COST_ATTRS = ("wall_s", "cpu_s", "forcing_s", "system_s", "run_s", "analysis_s", "hour_cpu_s", "hour_split_s")
+
+
+def test_batched_job_store_equals_the_one_run_per_configuration_path(quick_cfg, plan, coarse_db, monkeypatch):
+    """The job runs the configurations of an (hour, seed) as one ``simulate_batch``; its
+    store equals, exactly (every variable, coordinate and non-cost attribute), the store
+    of the previous path — one ``run_system`` per configuration.  One configuration of
+    the batch fails for real (each line's MBL 1 % above its pretension, at least 1 kN: the lines break): it is
+    flagged with NaN summaries, the other runs of its batch are unaffected."""
+    import dataclasses
+
+    import mooredsim.solver.run as run
+
+    real_build = jobs.build_systems
+
+    def build(cfg, rows, hour, cog, cache=None):
+        out = real_build(cfg, rows, hour, cog, cache)
+        s = out[310]
+        out[310] = dataclasses.replace(s, line_mbl=np.maximum(1.01 * s.line_pretension, 1.0e3))
+        return out
+
+    monkeypatch.setattr(jobs, "build_systems", build)
+    cfg = jobs.physics_config(quick_cfg)
+    cfg["simulation"] = dict(cfg["simulation"], duration_s=300.0, ramp_s=30.0)
+    rows = [plan.rows[c] for c in (0, 310, 647)]
+    hours = [_hour(plan, "E1")]
+    batched = jobs.run_chunk(cfg, rows, hours, coarse_db, seeds=[11, 23])
+    monkeypatch.setattr(run, "simulate_batch",
+                        lambda forcing, systems, **k: [run.run_system(forcing, s, **k) for s in systems])
+    single = jobs.run_chunk(cfg, rows, hours, coarse_db, seeds=[11, 23])
+    assert batched.attrs["n_run_batches"] == 2 and batched.attrs["n_failed"] == 2
+    assert batched["failed"].sel(config=310).values.all()
+    assert not batched["failed"].sel(config=[0, 647]).values.any()
+    assert np.isnan(batched["pdf"].sel(config=310).values).all()
+    assert np.isfinite(batched["spectrum"].sel(config=[0, 647]).values).all()
+    for ds in (batched, single):
+        for k in COST_ATTRS:
+            ds.attrs.pop(k)
+    xr.testing.assert_identical(batched, single)
 
 
 def test_regenerate_is_bit_identical_to_what_the_job_analysed(quick_cfg, plan, coarse_db, tmp_path):
