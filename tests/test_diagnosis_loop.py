@@ -328,6 +328,59 @@ def test_dag_feeds_the_truth_to_campaign_synthesis_only(tmp_path):
     assert "campaign_synthesize" not in ok.stdout and "diagnose_run" in ok.stdout
 
 
+def _smk(wd: Path, *args, configfiles=()):
+    cmd = [sys.executable, "-m", "snakemake", "diagnose_run", *args, "-c1", "-s", str(REPO / "Snakefile"), "-d",
+           str(wd), "--workflow-profile", "none", "--configfile", str(REPO / "config" / "config.yaml"),
+           str(REPO / "config" / "quick.yaml"), *map(str, configfiles)]
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=REPO)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout + out.stderr
+
+
+def _planned_jobs(text: str) -> dict:
+    m = re.search(r"Job stats:\n.*?\n-+\s+-+\n(.*?)\ntotal", text, re.S)
+    return {} if m is None else {a: int(b) for a, b in re.findall(r"^(\w+)\s+(\d+)$", m.group(1), re.M)}
+
+
+def test_separation_and_tie_break_keys_rerun_the_diagnosis_only(tmp_path):
+    """diagnosis.separation and diagnosis.tie_break reach diagnose_run through its params:
+    on a work directory whose every output of the quick DAG exists with Snakemake's
+    provenance (``--touch --forceall`` on placeholder files, no job run), nothing is to
+    be done with the same config, and a change of ``tie_break`` (method and
+    max_candidates) or of ``separation.enabled`` plans exactly one job, diagnose_run,
+    for "params have changed" (a rule that ignored the keys would plan nothing, one
+    that hashed the whole config would plan every job)."""
+    wd = tmp_path / "wd"
+    listing = _smk(wd, "-n", "--forceall", "--summary")
+    for line in listing.splitlines():
+        cols = line.split("\t")
+        if len(cols) < 5 or cols[0] == "output_file":
+            continue
+        f = wd / cols[0]
+        if f.suffix == ".zarr" or cols[0].endswith("campaign/synthetic"):
+            f.mkdir(parents=True, exist_ok=True)
+        else:
+            f.parent.mkdir(parents=True, exist_ok=True)
+            f.touch()
+    for _ in range(3):  # benchmark files are outputs the summary does not list
+        _smk(wd, "--touch", "--forceall")
+        plan = _smk(wd, "-n")
+        missing = re.findall(r"Missing output files: (\S+)", plan)
+        if not missing:
+            break
+        for f in missing:
+            (wd / f).parent.mkdir(parents=True, exist_ok=True)
+            (wd / f).touch()
+    assert _planned_jobs(plan) == {} and "Nothing to be done" in plan, plan[-2000:]
+    for k, change in enumerate(({"tie_break": {"method": "none", "max_candidates": 3}},
+                                {"separation": {"enabled": False}})):
+        o = tmp_path / f"change{k}.yaml"
+        o.write_text(yaml.safe_dump({"diagnosis": {"n_seeds": 3, "max_evals": 4, "max_evals_shape": 4, **change}}))
+        out = _smk(wd, "-n", configfiles=[o])
+        assert _planned_jobs(out) == {"diagnose_run": 1}, (change, out[-2000:])
+        assert "Params have changed" in out
+
+
 def test_diagnose_command_refuses_a_bad_config_naming_the_key(tmp_path, capsys):
     """`mooredsim diagnose` validates the config first and names the offending key."""
     from mooredsim.diagnosis import add_effect, cli

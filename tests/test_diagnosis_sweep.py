@@ -6,7 +6,9 @@ gusts, gravity leakage + sensor noise, or nothing) and **B**, the study default
 Ikeda roll damping, soft lines, gravity leakage + noise, or nothing).  Hours E3–E5
 (the most energetic of the campaign), 20-min records, 6 seeds, every candidate of the
 library.  Strength scales 0.5 and 1 of :func:`mooredsim.diagnosis.synthetic.scenarios`;
-two truth seeds each.  For every hit the named effect is calibrated (3 seeds; 5 Brent
+two truth seeds each.  Where the ranking cannot separate its top candidates, the
+tie-break (step 5 of :mod:`mooredsim.diagnosis.rank`) calibrates them with the same
+seeds and budget as below and names the one that fits better beyond the noise.  For every hit the named effect is calibrated (3 seeds; 5 Brent
 evaluations of the strength, then 8 of the joint Nelder–Mead over the strength and the
 candidate's shape parameters); the stick–slip cases are calibrated with the
 fender-friction candidate (μ and v_reg) even when it is not named.  Writes
@@ -165,11 +167,14 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
                     with warnings.catch_warnings():
                         warnings.simplefilter("ignore", RuntimeWarning)
                         m = SG.simulate_features(ms, eff, sen).isel(seed=0, drop=True)
-                        d = DR.diagnose(setup, m, prepared=prep, do_calibrate=False)
+                        # the tie-break (step 5) calibrates on the calibration's 3 seeds and budget
+                        d = DR.diagnose(setup, m, prepared=prep, do_calibrate=False, calibration_seeds=3,
+                                        max_evals=MAX_EVALS, max_evals_shape=MAX_EVALS_SHAPE)
                         row = {"model": model_name, "scenario": sc.name, "scale": scale, "seed": seed,
                                "expected": sc.expected, "verdict": d.ranking.verdict,
                                "verdict_single": d.ranking.verdict_single,
                                "separation_z": d.ranking.separation_z,
+                               "tie_break": _tie_break_row(d.ranking.tie_break),
                                "joint_error": d.history[0]["joint_error"],
                                "joint_error_dosed": d.dosed_error,
                                "top": d.ranking.table.iloc[0][["candidate", "explained", "z"]].to_dict()}
@@ -185,8 +190,9 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
                             # the error of the calibration is against the 3-seed model mean
                             from mooredsim.diagnosis.calibrate import calibrate
 
-                            c = calibrate(cal_setup, m, prep.sigma, top, amplitude=amp, max_evals=MAX_EVALS,
-                                          max_evals_shape=MAX_EVALS_SHAPE)
+                            c = (d.calibration if hit and d.calibration is not None else
+                                 calibrate(cal_setup, m, prep.sigma, top, amplitude=amp, max_evals=MAX_EVALS,
+                                           max_evals_shape=MAX_EVALS_SHAPE))
                             row.update(calibrated_value=c["value"], calibrated_parameters=c["parameters"],
                                        error_before=c["error_before"], error_after=c["error_after"],
                                        error_strength_only=c["error_strength_only"],
@@ -204,6 +210,14 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
     assert summary["hit_rate_named"] >= 0.8, head
     assert len(false_alarms) <= 1, false_alarms
     assert reductions and np.median(reductions) >= 0.5, reductions
+
+
+def _tie_break_row(tb: dict | None) -> dict | None:
+    """The tie-break of one case, small: winner, calibrated joint errors, z of each comparison."""
+    if not tb:
+        return None
+    return {"winner": tb["winner"], "joint_error": tb["joint_error"], "threshold": tb["threshold"],
+            "z": {k: v["z"] for k, v in tb["comparisons"].items()}}
 
 
 def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
@@ -240,8 +254,11 @@ def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
             s["nothing_or_unexplained"] += 1
         else:
             s["named_wrong"] += 1
+    tie_broken = [c for c in cases if c.get("tie_break")]
     return {
         "n_cases": len(cases), "n_with_effect": len(with_effect), "n_named": len(named), "n_hits": len(hits),
+        "n_tie_breaks": len(tie_broken),
+        "n_named_by_tie_break": sum(bool(c["tie_break"]["winner"]) for c in tie_broken),
         "n_named_wrong": len(named) - len(hits),
         "hit_rate_all": len(hits) / max(len(with_effect), 1),
         "hit_rate_named": len(hits) / max(len(named), 1),

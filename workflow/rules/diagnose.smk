@@ -45,6 +45,8 @@ rule diagnose_run:
         log_path("diagnosis", "diagnose.benchmark.tsv")
     params:
         model=DIAGNOSE_MODEL,
+        # every diagnosis setting, incl. separation {enabled, alpha} and tie_break
+        # {method, max_candidates}: a change reruns this rule only
         diagnosis=config.get("diagnosis", {}),
         outdir=lambda w, output: os.path.dirname(output.residual_map),
         ledger=res("diagnosis_history", "ledger.csv"),

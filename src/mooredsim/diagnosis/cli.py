@@ -49,7 +49,7 @@ def main(argv=None) -> int:
     except ConfigError as err:
         print(f"mooredsim diagnose: invalid configuration: {err}", file=sys.stderr)
         return 2
-    dcfg = {}
+    dcfg = dict(cfg.get("diagnosis") or {})  # the config's diagnosis section, then the options
     if args.seeds:
         dcfg["n_seeds"] = args.seeds
     if args.candidates:

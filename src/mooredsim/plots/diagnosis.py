@@ -71,7 +71,12 @@ def plot_ranking(ranking, path):
     a2.axvspan(-ranking.z_threshold, ranking.z_threshold, color="0.9", zorder=0, label="null band")
     a2.set_xlabel("projection z (noise-floor units) [-]")
     a2.legend(fontsize=7, loc="lower right")
-    fig.suptitle(f"Which effect is missing: verdict = {ranking.verdict}", fontsize=9)
+    tb = getattr(ranking, "tie_break", None)
+    how = ""
+    if tb:
+        errs = ", ".join(f"{str(k).split('@')[0]} {v:.2f}" for k, v in tb["joint_error"].items())
+        how = f" (tie-break by calibration; calibrated joint errors {errs})"
+    fig.suptitle(f"Which effect is missing: verdict = {ranking.verdict}{how}", fontsize=9)
     _save(fig, path)
 
 
