@@ -127,3 +127,53 @@ def test_the_job_sensor_chain_buffer_gives_each_run_its_own_record_exactly():
     np.testing.assert_array_equal(fresh[0][3:6], runs[0]["motion"].values[:, 3:6].T)
     with pytest.raises(jobs.CatalogJobError, match="buffer"):
         chain.values(runs[0], out=np.empty((9, 10)))
+
+
+def test_butterworth_high_pass_design_is_scipy_bit_for_bit():
+    """``analysis.highpass`` (no scipy.signal import) gives the sections of
+    ``scipy.signal.butter(order, fc, "highpass", fs=fs, output="sos")`` and the initial
+    state of ``scipy.signal.sosfilt_zi`` exactly (tolerance 0, same dtype), for the
+    sensor model's orders 1 and 2, 60 corner periods from 0.5 s to 1 h (and the default
+    25 s) and sample rates 0.5–100 Hz incl. the catalog's 5 Hz (dt 0.2 s)."""
+    from mooredsim.analysis.highpass import butter_highpass_sos, sosfilt_zi
+
+    n = 0
+    for order in (1, 2):
+        for period in [*np.geomspace(0.5, 3600.0, 60), 25.0]:
+            for fs in (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 100.0, 1 / 0.2, 1 / 0.05):
+                fc = 1.0 / period
+                if fc >= 0.5 * fs:
+                    continue
+                ref = signal.butter(order, fc, btype="highpass", fs=fs, output="sos")
+                sos = butter_highpass_sos(order, fc, fs)
+                assert sos.dtype == ref.dtype and sos.shape == ref.shape
+                assert np.array_equal(sos, ref), (order, period, fs)
+                assert np.array_equal(sosfilt_zi(sos), signal.sosfilt_zi(ref)), (order, period, fs)
+                n += 1
+    assert n > 900
+
+
+def test_butterworth_high_pass_design_refuses_bad_order_and_corner():
+    from mooredsim.analysis.highpass import butter_highpass_sos
+
+    with pytest.raises(ValueError, match="order"):
+        butter_highpass_sos(3, 0.04, 5.0)
+    with pytest.raises(ValueError, match="corner"):
+        butter_highpass_sos(2, 2.5, 5.0)  # at Nyquist
+
+
+def test_the_job_sensor_chain_does_not_import_scipy_signal():
+    """A catalog job's sensor chain designs its high-pass without importing
+    ``scipy.signal`` (≈ 0.8 s CPU per job, docs/catalog.md); checked in a fresh
+    interpreter, where nothing else imported it before."""
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from mooredsim.catalog.jobs import SensorChain\n"
+            "ch = SensorChain({'highpass': {'channels': ['heave'], 'order': 2, 'corner_period_s': 25.0}})\n"
+            "sos, zi = ch._filter(5.0)\n"
+            "assert sos.shape == (1, 6) and zi.shape == (1, 2)\n"
+            "print('scipy.signal' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False", out.stdout + out.stderr

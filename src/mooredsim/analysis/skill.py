@@ -64,7 +64,13 @@ def summarise(record: xr.DataArray, analysis_cfg: dict) -> xr.Dataset:
                          "(use summarise_seeds for a seed dimension)")
     dt = record_dt(record)
     x = np.ascontiguousarray(record.values, dtype=np.float64)
-    arr = summary_arrays(x, dt, analysis_cfg)
+    return summary_dataset(summary_arrays(x, dt, analysis_cfg), dt, x.shape[1], analysis_cfg)
+
+
+def summary_dataset(arr: dict, dt: float, n_time: int, analysis_cfg: dict) -> xr.Dataset:
+    """The summary Dataset of :func:`summarise` from the arrays of :func:`summary_arrays`
+    of a record of ``n_time`` samples at step ``dt`` (s): the same variables, coordinates
+    and attributes (``summarise(record) == summary_dataset(summary_arrays(...), …)``)."""
     widths, nb = pdfs.series_widths(analysis_cfg), pdfs.n_bins(analysis_cfg)
     data, coords = pdfs.pdf_parts(arr["pdf"], arr["n_values"], widths, nb)
     seg, fmax = float(analysis_cfg["segment_s"]), float(analysis_cfg["f_max_hz"])
@@ -86,7 +92,7 @@ def summarise(record: xr.DataArray, analysis_cfg: dict) -> xr.Dataset:
         "n_waves": ("channel", arr["n_waves"], {"units": "1"}),
     })
     attrs = {
-        "dt_s": dt, "duration_s": dt * x.shape[1], "segment_s": seg, "f_max_hz": fmax,
+        "dt_s": dt, "duration_s": dt * n_time, "segment_s": seg, "f_max_hz": fmax,
         "pdf_n_bins": nb, "analysis_version": versions.ANALYSIS,
     }
     return xr.Dataset(data, coords=coords, attrs=attrs)

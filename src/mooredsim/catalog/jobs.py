@@ -233,9 +233,10 @@ class SensorChain:
     ``gravity_leakage``, the Butterworth high-pass (second-order sections, initial
     state scaled by the first sample) on the ``highpass`` channels, the record mean
     removed from the ``demean`` channels.  This class performs exactly those operations,
-    with the campaign package's own functions (``_resolve``, ``gravity_in_body``,
-    ``highpass_sos``, and scipy's ``sosfilt`` recursion in :func:`_sosfilt_inplace`) and in
-    the same order, but resolves the
+    with the campaign package's own functions (``_resolve``, ``gravity_in_body``), the
+    filter design of ``highpass_sos`` and ``sosfilt_zi`` transcribed bit for bit
+    (:mod:`mooredsim.analysis.highpass`: no ``scipy.signal`` import) and scipy's
+    ``sosfilt`` recursion in :func:`_sosfilt_inplace`, in the same order, but resolves the
     configuration and designs the filter once per job instead of once per run and
     skips the per-run xarray selections and checks of a solver output whose layout is
     fixed (about 11 ms per 3-h run).  Tested bit-identical to ``model_record``
@@ -263,15 +264,22 @@ class SensorChain:
         return self._buffer
 
     def _filter(self, fs: float):
-        if fs not in self._sos:
-            from scipy import signal
+        """Sections and unit initial state of the high-pass at ``fs`` Hz, designed once.
 
-            from mooredsim.campaign.sensor import highpass_sos
+        :mod:`mooredsim.analysis.highpass`: the numbers of ``campaign.sensor.highpass_sos``
+        (``scipy.signal.butter``) and ``scipy.signal.sosfilt_zi`` bit for bit, without the
+        ≈ 0.8 s CPU import of ``scipy.signal`` in every catalog job."""
+        if fs not in self._sos:
+            from mooredsim.analysis.highpass import butter_highpass_sos, sosfilt_zi
 
             hp = self.cfg["highpass"]
-            sos = highpass_sos(int(hp.get("order", 2)), float(hp.get("corner_period_s", 25.0)), fs)
+            fc = 1.0 / float(hp.get("corner_period_s", 25.0))
+            if fc >= 0.5 * fs:
+                raise CatalogJobError(f"campaign.sensor.highpass: corner {fc:g} Hz is not below the "
+                                      f"Nyquist frequency {0.5 * fs:g} Hz of the runs")
+            sos = butter_highpass_sos(int(hp.get("order", 2)), fc, fs)
             self._sos[fs] = (np.ascontiguousarray(sos, dtype=np.float64),
-                             np.ascontiguousarray(signal.sosfilt_zi(sos), dtype=np.float64))
+                             np.ascontiguousarray(sosfilt_zi(sos), dtype=np.float64))
         return self._sos[fs]
 
     def values(self, run: xr.Dataset, out: np.ndarray | None = None) -> np.ndarray:
@@ -412,6 +420,8 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     ``split`` (the first hour carries the one-off costs: numba kernels loaded from their
     cache, lazy imports).
     """
+    from mooredsim.analysis.crossings import record_dt
+    from mooredsim.analysis.skill import summary_dataset
     from mooredsim.catalog.forcing import ForcingBuilder, read_excitation
     from mooredsim.solver.run import prepare_forcing
 
@@ -484,10 +494,11 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
                 ta = time.process_time()
                 if on_run is not None:
                     on_run(cid, str(hour["hour_id"]), seed, run)
-                if acc.has_layout:
-                    summary = summarise_run_arrays(run, acfg, chain=chain)
-                else:
-                    summary = summarise_run(run, acfg, sensor)
+                summary = summarise_run_arrays(run, acfg, chain=chain)
+                if summary is not None and not acc.has_layout:
+                    # the first summary fixes the store's layout: the Dataset of
+                    # summarise_run, built from the same arrays
+                    summary = summary_dataset(summary, record_dt(run), int(run.sizes["time"]), acfg)
                 if summary is None:
                     n_failed += 1
                     log.warning("configuration %d, hour %s, seed %d: run failed (%s)", cid,
