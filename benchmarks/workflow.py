@@ -26,18 +26,27 @@ Prints ``name=value`` lines:
                            loaded from their cache — compiled beforehand by a short warm-up
                            run, as the first jobs of a full run do for the others — and
                            lazy imports);
-``job_store_write_cpu_s``  CPU seconds of writing one job's zarr store (re-written here);
+``job_store_write_cpu_s``  CPU seconds of writing one job's zarr store (re-written here,
+                           zarr imported beforehand);
+``job_process_cpu_s``      CPU seconds of a whole ``catalog_job`` process as Snakemake's
+                           ``benchmark:`` file records it (``cpu_time``), and
+``job_after_runs_cpu_s``   its part after the runs (that minus ``cpu_startup_s`` and
+                           ``cpu_runs_s``): the zarr import, the store write and the
+                           interpreter's exit — the scaling takes this, or the store write
+                           when larger;
 ``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per later berthing hour
                            (12 runs, reading the excitation, analysis), from the store's
                            per-hour attributes;
 ``*_ms_per_run``           the CPU split per run in those hours: ``forcing`` (reading the
                            stored excitation and building the Forcing), ``system``, ``run``
-                           (equilibrium, integration, output Dataset), ``analysis`` (sensor
-                           chain, summaries, store arrays); ``all_in``: the full default's
-                           scaled CPU time (below) per run;
+                           (equilibrium, integration, output Dataset: the job runs the
+                           configurations of an (hour, seed) as one ``simulate_batch`` and
+                           times the batch, so this is the batch CPU divided by its runs),
+                           ``analysis`` (sensor chain, summaries, store arrays; per run);
+                           ``all_in``: the full default's scaled CPU time (below) per run;
 ``full_catalog_cpu_h`` / ``full_catalog_wall_min_2cores``: the full default, scaled as
                            32 forcing jobs + 162 × (start-up + set-up + first-hour extra +
-                           store write + 32 × ``job_cpu_s_per_hour``), over 2 cores;
+                           after-runs part + 32 × ``job_cpu_s_per_hour``), over 2 cores;
 ``skill_ms_per_store`` / ``skill_ms_per_cell``: in-process CPU time of
                            :func:`mooredsim.catalog.skill.score_stores` without the noise
                            floor, split into a cost per store (open, load, the reference
@@ -175,16 +184,24 @@ def main(argv=None) -> int:
     per_hour_cpu = sum(h for h, _ in later) / len(later)
     first_extra = sum(a["hour_cpu_s"][0] for a in attrs) / len(attrs) - per_hour_cpu
     runs_per_hour = attrs[0]["n_runs"] / n_h
+    # the whole job process (Snakemake's benchmark file): what follows the runs
+    procs = [read_benchmark(res / "logs" / "catalog" / "all" / f"{p.stem}.benchmark.tsv") for p in stores]
+    process = [b["cpu_time"] for b in procs if b and "cpu_time" in b]
+    after = [b["cpu_time"] - a["cpu_startup_s"] - a["cpu_runs_s"] for b, a in zip(procs, attrs) if b and "cpu_time" in b]
+    after_runs = sum(after) / len(after) if after else 0.0
     print(f"forcing_job_cpu_s={forcing_job:.2f}")
     print(f"job_startup_cpu_s={startup:.2f}")
     print(f"job_setup_cpu_s={setup:.2f}")
     print(f"job_first_hour_extra_cpu_s={first_extra:.2f}")
     print(f"job_store_write_cpu_s={write:.2f}")
+    if process:
+        print(f"job_process_cpu_s={sum(process) / len(process):.2f}")
+    print(f"job_after_runs_cpu_s={after_runs:.2f}")
     print(f"job_cpu_s_per_hour={per_hour_cpu:.2f}")
     for i, k in enumerate(split):
         v = sum(sp[i] for _, sp in later) / len(later) / runs_per_hour
         print(f"{k[:-2]}_ms_per_run={1000 * v:.1f}")
-    job_full = startup + setup + max(first_extra, 0.0) + write + FULL_HOURS * per_hour_cpu
+    job_full = startup + setup + max(first_extra, 0.0) + max(write, after_runs) + FULL_HOURS * per_hour_cpu
     all_in = (FULL_HOURS * forcing_job + FULL_JOBS * job_full) / (FULL_CONFIGS * FULL_HOURS * 3)
     print(f"all_in_ms_per_run={1000 * all_in:.1f}")
     full_cpu_s = FULL_HOURS * forcing_job + FULL_JOBS * job_full
