@@ -328,7 +328,8 @@ def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict |
 
     The same record (through ``chain``, default ``SensorChain(sensor_cfg)``) and the
     same numbers without building the summary Dataset; the store's layout comes from
-    one :func:`summarise_run` Dataset per job.
+    the job's first such arrays wrapped by :func:`mooredsim.analysis.skill.summary_dataset`
+    (the Dataset :func:`summarise_run` would give).
     """
     from mooredsim.analysis.crossings import record_dt
     from mooredsim.analysis.skill import check_analysis_cfg, summary_arrays
