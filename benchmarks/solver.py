@@ -12,6 +12,13 @@ wall time mostly measures the other jobs), plus ``wall_ms_per_run`` for referenc
                           it is shared by every configuration of an hour);
 ``ms_per_run_rk4``        the same with ``simulation.integrator: rk4`` (same run, same
                           process), and ``speedup_vs_rk4`` their ratio;
+``ms_per_run_batched``    median per-run CPU time of ``simulate_batch`` on ``batch_size``
+                          catalog-like configurations sharing that forcing (the study
+                          case's catalog rows 0, 100, 300, 600, else variants of the test
+                          system), as a catalog job runs its configurations of one
+                          (hour, seed); ``ms_per_run_unbatched`` the same systems one by one
+                          through ``run_system`` (same process, alternating rounds, the
+                          order swapped every round);
 ``ms_kernel``             the same, integrator call only (``ms_kernel_rk4`` for RK4);
 ``ms_kernel_no_memory``   integrator without radiation memory (lines + fenders + scheme);
 ``ms_kernel_lines_only``  integrator without memory and fenders (the differences give the
@@ -78,6 +85,29 @@ def _case(hydro_path, cfg_path):
 
         system = ship_system(hysteresis=0.1, mu=0.2)
     return cfg, hydro, forcing, system, t_forcing
+
+
+def _batch_systems(cfg, hydro, system, size=4):
+    """``size`` catalog-like configurations for one forcing: the study case's catalog rows
+    0, 100, 300, 600 (same plan and hour as the benchmark's system) when the database
+    allows, else the test system with other pretensions, hystereses and frictions."""
+    if "cog_ship_frame" in hydro.attrs:
+        from mooredsim.catalog.design import build_catalog
+        from mooredsim.config.hours import hour_record, selected_hours
+        from mooredsim.mooring.layout import build_system
+
+        rec = hour_record(selected_hours(cfg).iloc[0])
+        cat = build_catalog(cfg)
+        rows = [min(i, len(cat) - 1) for i in (0, 100, 300, 600)][:size]
+        out = [build_system(cfg, rec["plan"], cat.iloc[i].to_dict(), rec["sea_level_m"],
+                            np.asarray(hydro.attrs["cog_ship_frame"])) for i in rows]
+        if all(s.n_lines == system.n_lines and s.n_fenders == system.n_fenders for s in out):
+            return out
+    sys.path.insert(0, str(ROOT / "tests"))
+    from test_solver_support import ship_system
+
+    return [ship_system(pretension=p, hysteresis=h, mu=m)
+            for p, h, m in ((4.0e4, 0.1, 0.2), (6.0e4, 0.0, 0.2), (4.0e4, 0.2, 0.0), (8.0e4, 0.1, 0.3))][:size]
 
 
 def _numpy_run(forcing, system, n_steps, scheme="verlet"):
@@ -206,7 +236,7 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
 
     from mooredsim.solver import codegen
-    from mooredsim.solver.run import make_forcing, prepare_model, run_system
+    from mooredsim.solver.run import make_forcing, prepare_model, run_system, simulate_batch
 
     cfg, hydro, forcing, system, t_forcing = _case(args.hydro, args.config)
     forcing = dataclasses.replace(forcing, model=dataclasses.replace(forcing.model, integrator="verlet"))
@@ -225,6 +255,25 @@ def main(argv=None) -> int:
 
     ms, wall, ds = run_ms(forcing)
     ms_rk4, _, ds_rk4 = run_ms(forcing_rk4)
+
+    # several configurations of one forcing: simulate_batch against run_system one by one
+    batch = _batch_systems(cfg, hydro, system)
+    simulate_batch(forcing, batch)  # compile / load the cached kernels
+    tb, tu = [], []
+
+    def one_by_one():
+        for s_ in batch:
+            run_system(forcing, s_)
+
+    for r in range(2 * max(1, args.repeat // 2) + 1):
+        # alternate which goes first (the first of a pair measured ≈ 2 ms lower when both
+        # were the same loop over run_system)
+        pair = ((tb, lambda: simulate_batch(forcing, batch)), (tu, one_by_one))
+        for acc, fn in (pair if r % 2 == 0 else pair[::-1]):
+            t0 = time.process_time()
+            fn()
+            acc.append((time.process_time() - t0) / len(batch))
+    ms_batched, ms_unbatched = 1e3 * statistics.median(tb), 1e3 * statistics.median(tu)
 
     # kernel only, and by part (radiation memory off; fenders off too), both integrators
     mod = codegen.integrator_module([])
@@ -255,6 +304,9 @@ def main(argv=None) -> int:
     print(f"wall_ms_per_run={wall:.1f}")
     print(f"ms_per_run_rk4={ms_rk4:.1f}")
     print(f"speedup_vs_rk4={ms_rk4 / ms:.2f}")
+    print(f"ms_per_run_batched={ms_batched:.1f}")
+    print(f"ms_per_run_unbatched={ms_unbatched:.1f}")
+    print(f"batch_size={len(batch)}")
     for integ, suffix in (("verlet", ""), ("rk4", "_rk4")):
         (k, _), (k1, st1), (k2, st2) = kern[integ]
         print(f"ms_kernel{suffix}={k:.1f}")
