@@ -254,13 +254,19 @@ def _resolve(sensor_cfg: dict | None) -> dict:
 
 
 def highpass_sos(order: int, corner_period_s: float, fs: float) -> np.ndarray:
-    """Second-order sections of a Butterworth high-pass (corner 1/corner_period_s Hz) at fs Hz."""
+    """Second-order sections of a Butterworth high-pass (corner 1/corner_period_s Hz) at fs Hz.
+
+    The numbers of ``scipy.signal.butter(order, fc, btype="highpass", fs=fs,
+    output="sos")``, computed by :func:`mooredsim.analysis.highpass.butter_highpass_sos`
+    (scipy's design transcribed bit for bit, without the ≈ 0.8 s CPU import of
+    ``scipy.signal``), the one design shared by the campaign and the catalog's sensor chain.
+    """
     fc = 1.0 / corner_period_s
     if fc >= 0.5 * fs:
         raise ValueError(f"high-pass corner {fc:g} Hz is not below the Nyquist frequency {0.5 * fs:g} Hz")
-    from scipy import signal  # lazy: ~0.9 s CPU with scipy.stats, only for a high-pass
+    from mooredsim.analysis.highpass import butter_highpass_sos
 
-    return signal.butter(order, fc, btype="highpass", fs=fs, output="sos")
+    return butter_highpass_sos(order, fc, fs)
 
 
 def sensor_transfer(record: xr.DataArray, sensor_cfg: dict | None = None, *,

@@ -266,18 +266,18 @@ class SensorChain:
     def _filter(self, fs: float):
         """Sections and unit initial state of the high-pass at ``fs`` Hz, designed once.
 
-        :mod:`mooredsim.analysis.highpass`: the numbers of ``campaign.sensor.highpass_sos``
-        (``scipy.signal.butter``) and ``scipy.signal.sosfilt_zi`` bit for bit, without the
-        ≈ 0.8 s CPU import of ``scipy.signal`` in every catalog job."""
+        ``campaign.sensor.highpass_sos`` (``scipy.signal.butter``'s numbers) and
+        :func:`mooredsim.analysis.highpass.sosfilt_zi` (``scipy.signal.sosfilt_zi``'s), bit
+        for bit, without the ≈ 0.8 s CPU import of ``scipy.signal`` in every catalog job."""
         if fs not in self._sos:
-            from mooredsim.analysis.highpass import butter_highpass_sos, sosfilt_zi
+            from mooredsim.analysis.highpass import sosfilt_zi
+            from mooredsim.campaign.sensor import highpass_sos
 
             hp = self.cfg["highpass"]
-            fc = 1.0 / float(hp.get("corner_period_s", 25.0))
-            if fc >= 0.5 * fs:
-                raise CatalogJobError(f"campaign.sensor.highpass: corner {fc:g} Hz is not below the "
-                                      f"Nyquist frequency {0.5 * fs:g} Hz of the runs")
-            sos = butter_highpass_sos(int(hp.get("order", 2)), fc, fs)
+            try:
+                sos = highpass_sos(int(hp.get("order", 2)), float(hp.get("corner_period_s", 25.0)), fs)
+            except ValueError as e:
+                raise CatalogJobError(f"campaign.sensor.highpass: {e} of the runs") from None
             self._sos[fs] = (np.ascontiguousarray(sos, dtype=np.float64),
                              np.ascontiguousarray(sosfilt_zi(sos), dtype=np.float64))
         return self._sos[fs]
