@@ -140,6 +140,14 @@ class Ranking:
         }
 
 
+def _check_labels(ref: xr.DataArray, da: xr.DataArray, what: str, ref_name: str) -> None:
+    """RankError naming ``what`` when its hour or feature labels are not those of ``ref``."""
+    for d in ("hour", "feature"):
+        a, b = set(map(str, ref[d].values)), set(map(str, da[d].values))
+        if a != b:
+            raise RankError(f"{what}: {d} labels differ from {ref_name}: {sorted(a ^ b)[:5]}")
+
+
 def _aligned(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray):
     if set(r.dims) != {"hour", "feature"}:
         raise RankError(f"residual needs dims (hour, feature), got {r.dims}")
@@ -148,10 +156,7 @@ def _aligned(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray):
     if set(null.dims) != {"seed", "hour", "feature"}:
         raise RankError(f"null residuals need dims (seed, hour, feature), got {null.dims}")
     for name, da in (("signatures", S), ("null residuals", null)):
-        for d in ("hour", "feature"):
-            a, b = set(map(str, r[d].values)), set(map(str, da[d].values))
-            if a != b:
-                raise RankError(f"{name}: {d} labels differ from the residual's: {sorted(a ^ b)[:5]}")
+        _check_labels(r, da, name, "the residual's")
     S = S.sel(hour=r["hour"], feature=r["feature"]).transpose("candidate", "hour", "feature")
     null = null.sel(hour=r["hour"], feature=r["feature"]).transpose("seed", "hour", "feature")
     rv = np.asarray(r.transpose("hour", "feature").values, float)
@@ -338,11 +343,7 @@ def compare_calibrated(residuals: dict, null: xr.DataArray, *, n_params: dict | 
         r = residuals[lab]
         if set(r.dims) != {"hour", "feature"}:
             raise RankError(f"calibrated residual of {lab!r} needs dims (hour, feature), got {r.dims}")
-        for d in ("hour", "feature"):
-            a, b = set(map(str, ref[d].values)), set(map(str, r[d].values))
-            if a != b:
-                raise RankError(f"calibrated residual of {lab!r}: {d} labels differ from {labels[0]!r}'s: "
-                                f"{sorted(a ^ b)[:5]}")
+        _check_labels(ref, r, f"calibrated residual of {lab!r}", f"{labels[0]!r}'s")
         arrays[lab] = np.asarray(r.sel(hour=ref["hour"], feature=ref["feature"]).transpose("hour", "feature").values,
                                  float)
     Nv = np.asarray(null.sel(hour=ref["hour"], feature=ref["feature"]).transpose("seed", "hour", "feature").values,
