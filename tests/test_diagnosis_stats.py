@@ -519,10 +519,12 @@ def test_diagnosis_settings_validate_separation_and_tie_break_naming_the_key():
     from mooredsim.diagnosis import run as DR
 
     st = DR.settings({"tie_break": {"max_candidates": 3}})
-    assert st["tie_break"] == {"method": "calibrate", "max_candidates": 3}
+    assert st["tie_break"] == {"method": "calibrate", "max_candidates": 3, "max_evals": 4, "seeds": 3}
     assert st["separation"] == {"enabled": True, "alpha": None}
     for cfg, key in (({"tie_break": {"method": "vote"}}, "tie_break.method"),
                      ({"tie_break": {"max_candidates": 5}}, "tie_break.max_candidates"),
+                     ({"tie_break": {"seeds": 2}}, "tie_break.seeds"),
+                     ({"tie_break": {"max_evals": 0}}, "tie_break.max_evals"),
                      ({"separation": {"alpha": 1.5}}, "separation.alpha"),
                      ({"separation": {"enabled": "yes"}}, "separation.enabled"),
                      ({"separation": {"level": 0.1}}, "diagnosis.separation: unknown")):
@@ -594,7 +596,7 @@ def test_tie_break_names_the_candidate_whose_calibration_fits_better(monkeypatch
     DR, setup, prep, measured, fake = _tie_problem(rng, 14.0)
     calls = []
     monkeypatch.setattr(DR, "calibrate", lambda *a, **k: calls.append(a[3].name) or fake(*a, **k))
-    monkeypatch.setattr(DR, "error_of", lambda *a, **k: (3.0, None))
+    monkeypatch.setattr(DR, "error_of", lambda *a, **k: (3.0, prep.baseline))
     d = DR.diagnose(setup, measured, prepared=prep, do_calibrate=False)
     assert d.ranking.ambiguous is not None and d.ranking.verdict_single in ("alpha", "beta")
     assert sorted(calls) == ["alpha", "beta"]
@@ -604,7 +606,10 @@ def test_tie_break_names_the_candidate_whose_calibration_fits_better(monkeypatch
     assert d.ranking.tie_break["comparisons"]["alpha@1"]["z"] > d.ranking.tie_break["threshold"]
     labels = [h["label"] for h in d.history]
     assert any(lab.startswith("+ beta calibrated") for lab in labels)
-    assert any(lab.startswith("  tie-break: + alpha calibrated") for lab in labels)
+    assert any(lab.startswith("  tie-break (3 seeds): + alpha calibrated") for lab in labels)
+    # the screen runs on the tie-break's 3 seeds; the winner is evaluated once on all 8
+    assert d.ranking.tie_break["seeds"] == [0, 1, 2] and d.calibration["seeds"] == list(range(8))
+    assert d.calibration["error_after"] == 3.0 and "error_after_screen" in d.calibration
     assert "named by the tie-break" in d.text and "beta" in d.text and "alpha" in d.text
     calls.clear()
     none = DR.diagnose(setup, measured, prepared=prep, tie_break={"method": "none"})

@@ -326,6 +326,8 @@ properties:
         properties:
           method: {enum: [calibrate, none], default: calibrate}
           max_candidates: {type: integer, minimum: 2, maximum: 3, default: 2}
+          max_evals: {type: integer, minimum: 1, default: 4}
+          seeds: {type: integer, minimum: 3, default: 3}
   campaign:
     type: object
     additionalProperties: false

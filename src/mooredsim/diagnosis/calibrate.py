@@ -77,7 +77,7 @@ def parameter_space(candidate: Candidate) -> list[tuple[str, float, float, bool]
 
 def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candidate: Candidate, *,
               amplitude: float | None = None, error_before: float | None = None, max_evals: int = 10,
-              max_evals_shape: int = 0, user_modules=()) -> dict:
+              max_evals_shape: int = 0, user_modules=(), start: dict | None = None) -> dict:
     """Calibrate ``candidate`` (module docstring); returns a dict (JSON-ready).
 
     Keys: candidate, effect, parameter, value (calibrated strength), bounds, predicted
@@ -90,6 +90,10 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
     against the calibrated model, noise-floor units; an xarray object, not JSON, used by
     the tie-break :func:`mooredsim.diagnosis.rank.compare_calibrated`; None when every
     run failed).
+
+    ``start``: the result of an earlier strength-only calibration of the same candidate
+    on the same setup (the tie-break's screen): its evaluations are stage 1 (no solver
+    run is repeated) and stage 2 starts at its optimum.
     """
     if error_before is None:
         error_before, _ = error_of(setup, measured, sigma, setup.effects, setup.sensor_cfg, user_modules=user_modules)
@@ -128,6 +132,20 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
         return float(err)
 
     predicted = None
+    known_resid: dict = {}
+    if start is not None:
+        if start.get("candidate") != candidate.name:
+            raise SignatureError(f"calibrate {candidate.name!r}: start is a calibration of {start.get('candidate')!r}")
+        if candidate.parameter is None:
+            raise SignatureError(f"calibrate {candidate.name!r}: start needs a candidate with a strength")
+        for e in start["evaluations"]:
+            sp = {k: v for k, v in e["params"].items() if k != candidate.parameter}
+            key = key_of(e["params"][candidate.parameter], sp)
+            evals.append(dict(e))
+            cache[key] = float(e["error"])
+        known_resid[key_of(start["value"], {k: v for k, v in start["parameters"].items()
+                                            if k != candidate.parameter})] = start.get("residual_z")
+        predicted = start.get("predicted")
     if candidate.parameter is None:
         err = J(None, {}, "on")
         best_v, best_shape, best_err = None, {}, err
@@ -135,12 +153,13 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
     else:
         lo, hi = candidate.bounds
         off = candidate.off if candidate.off is not None else 0.0
-        if amplitude is not None and np.isfinite(amplitude):
-            predicted = float(np.clip(off + amplitude * (candidate.dose - off), lo, hi))
-        minimize_scalar(lambda v: J(float(v), shape0, "strength"), bounds=(lo, hi), method="bounded",
-                        options={"maxiter": int(max_evals), "xatol": 1e-3 * (hi - lo)})
-        if predicted is not None:  # the Gauss–Newton guess, if not among Brent's points
-            J(predicted, shape0, "strength")
+        if start is None:
+            if amplitude is not None and np.isfinite(amplitude):
+                predicted = float(np.clip(off + amplitude * (candidate.dose - off), lo, hi))
+            minimize_scalar(lambda v: J(float(v), shape0, "strength"), bounds=(lo, hi), method="bounded",
+                            options={"maxiter": int(max_evals), "xatol": 1e-3 * (hi - lo)})
+            if predicted is not None:  # the Gauss–Newton guess, if not among Brent's points
+                J(predicted, shape0, "strength")
         s1 = min((e for e in evals if e["stage"] == "strength"), key=lambda e: e["error"])
         best_v, best_shape, best_err = s1["params"][candidate.parameter], dict(shape0), s1["error"]
         stage1_err = best_err
@@ -175,6 +194,8 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
     params = {} if candidate.parameter is None else {candidate.parameter: best_v}
     params.update(best_shape)
     F_best = feats.get(key_of(best_v, best_shape))
+    resid_best = (Z.residual_z(measured, F_best, sigma) if F_best is not None
+                  else known_resid.get(key_of(best_v, best_shape)))
     return {
         "candidate": candidate.name, "effect": candidate.effect, "parameter": candidate.parameter,
         "value": best_v, "bounds": list(candidate.bounds) if candidate.bounds else None,
@@ -184,5 +205,5 @@ def calibrate(setup: Setup, measured: xr.DataArray, sigma: xr.DataArray, candida
         "error_strength_only": float(stage1_err),
         "evaluations": evals, "effects": eff, "sensor": sen, "config_line": line,
         "n_parameters": len(params),
-        "residual_z": None if F_best is None else Z.residual_z(measured, F_best, sigma),
+        "residual_z": resid_best,
     }

@@ -57,11 +57,12 @@ DEFAULTS = {
     # step 4 of mooredsim.diagnosis.rank: the top candidate must beat the runner-up
     # (enabled), one-sided level alpha (None: the detection's alpha)
     "separation": {"enabled": True, "alpha": None},
-    # step 5: where step 4 does not separate, calibrate the top candidate and its
-    # non-separated runner-up(s), at most max_candidates, and name the one whose
-    # calibrated error is lower beyond the noise ("calibrate"), or stop at
-    # "unexplained" ("none")
-    "tie_break": {"method": "calibrate", "max_candidates": 2},
+    # step 5: where step 4 does not separate, calibrate the strength of the top
+    # candidate and of its non-separated runner-up(s), at most max_candidates, with
+    # max_evals Brent evaluations each on the first `seeds` seeds (the screen), and name
+    # the one whose calibrated error is lower beyond the noise ("calibrate"; only the
+    # winner's shape is then searched), or stop at "unexplained" ("none")
+    "tie_break": {"method": "calibrate", "max_candidates": 2, "max_evals": 4, "seeds": 3},
 }
 
 #: the values of ``diagnosis.tie_break.method``
@@ -98,6 +99,10 @@ def settings(diag_cfg: dict | None) -> dict:
     mc = tb["max_candidates"]
     if isinstance(mc, bool) or not isinstance(mc, int) or not 2 <= mc <= 3:
         raise ValueError(f"diagnosis.tie_break.max_candidates: an integer 2 or 3, got {mc!r}")
+    for k, least in (("max_evals", 1), ("seeds", 3)):
+        v = tb[k]
+        if isinstance(v, bool) or not isinstance(v, int) or v < least:
+            raise ValueError(f"diagnosis.tie_break.{k}: an integer >= {least}, got {v!r}")
     return out
 
 
@@ -323,7 +328,8 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
     losers: dict = {}
     if ranking.contenders and tie_break["method"] == "calibrate":
         calib, losers = _tie_break(cal_setup, measured, sigma, null, ranking, by_label, z,
-                                   max_evals=max_evals, max_evals_shape=max_evals_shape, user_modules=user_modules,
+                                   screen_evals=int(tie_break["max_evals"]), screen_seeds=int(tie_break["seeds"]),
+                                   max_evals_shape=max_evals_shape, user_modules=user_modules,
                                    error_before=err0 if cal_setup is setup else None)
     if ranking.verdict not in (R.NOTHING, R.UNEXPLAINED):
         top = by_label[ranking.verdict_signature]
@@ -348,8 +354,8 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
                                     calib["effects"], calib["error_after"], floor, extra={"sensor": calib["sensor"]}))
     for lab, c in losers.items():  # the tie-break's other calibrated versions of the model
         name = SG.base_name(lab)
-        hist.append(H.entry(f"  tie-break: + {name} calibrated ({_params_text(c['parameters'])})", c["effects"],
-                            c["error_after"], floor, extra={"sensor": c["sensor"]}))
+        hist.append(H.entry(f"  tie-break ({len(c['seeds'])} seeds): + {name} calibrated ({_params_text(c['parameters'])})",
+                            c["effects"], c["error_after"], floor, extra={"sensor": c["sensor"]}))
     text = W.summary_text(rmap, ranking, setup.bands, calib)
     d = Diagnosis(setup, measured, base, sigma, z, rmap, S, used, ranking, calib, hist, text, bha=bha,
                   dosed_error=dosed)
@@ -358,39 +364,70 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
 
 
 def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, by_label: dict, z, *,
-               max_evals: int, max_evals_shape: int, user_modules, error_before) -> tuple[dict | None, dict]:
-    """Step 5 of :mod:`mooredsim.diagnosis.rank`: calibrate each of ``ranking.contenders``
-    (strength and shape, :func:`mooredsim.diagnosis.calibrate.calibrate`, on the worker
-    pool of the caller) and compare the calibrated fits
-    (:func:`mooredsim.diagnosis.rank.compare_calibrated`, at the separation's α).
+               screen_evals: int, screen_seeds: int, max_evals_shape: int, user_modules,
+               error_before) -> tuple[dict | None, dict]:
+    """Step 5 of :mod:`mooredsim.diagnosis.rank` (diagnosis 5): a screen, then the
+    winner's calibration, on the worker pool of the caller.
+
+    1. **Screen**: each of ``ranking.contenders`` is calibrated in its strength alone
+       (Brent, ``screen_evals`` evaluations plus the ranking's Gauss–Newton guess,
+       :func:`mooredsim.diagnosis.calibrate.calibrate`) on the first ``screen_seeds``
+       of the calibration seeds (common random numbers for every contender).
+    2. **Comparison** of the screened fits (:func:`mooredsim.diagnosis.rank.compare_calibrated`
+       at the separation's α, one parameter each).  The screen's residuals are scaled by
+       ``1/(σ √(1 + 1/n_s))`` (n_s screen seeds), the null residuals by ``1/(σ √(1 +
+       1/(n − 1)))``; the null is rescaled by ``√((1 + 1/(n − 1)) / (1 + 1/n_s))`` so
+       that it stands for the measurement noise in the screen's units.
+    3. **Winner**: its shape parameters (and strength) are searched from the screen's
+       optimum (``max_evals_shape`` evaluations, on the screen's seeds), and the
+       calibrated model is evaluated once on all the calibration seeds, whose error is
+       the reported ``error_after`` (comparable with the baseline's); the screen's own
+       error is kept as ``error_after_screen``.
 
     Sets ``ranking.tie_break`` (JSON-ready) and, when one candidate wins, the verdict and
     its signature.  Returns (the winner's calibration or None, the other contenders'
-    calibrations by label)."""
+    screen calibrations by label, each with its ``seeds``)."""
+    scr = _calibration_setup(cal_setup, screen_seeds)
+    n_null, n_s = int(null.sizes["seed"]), len(scr.seeds)
+    null_s = null * float(np.sqrt((1.0 + 1.0 / (n_null - 1)) / (1.0 + 1.0 / n_s)))
     cals: dict = {}
     tb = ranking.table
     for lab in ranking.contenders:
         row = tb[tb["candidate"] == lab]
         amp = float(row.iloc[0]["amplitude"]) if len(row) else None
-        cals[lab] = calibrate(cal_setup, measured, sigma, by_label[lab], amplitude=amp, error_before=error_before,
-                              max_evals=max_evals, max_evals_shape=max_evals_shape, user_modules=user_modules)
+        cals[lab] = calibrate(scr, measured, sigma, by_label[lab], amplitude=amp, error_before=error_before,
+                              max_evals=screen_evals, max_evals_shape=0, user_modules=user_modules)
+        cals[lab]["seeds"] = list(scr.seeds)
         if error_before is None:
             error_before = cals[lab]["error_before"]
     resid = {lab: (c["residual_z"] if c["residual_z"] is not None else xr.full_like(z, np.nan))
              for lab, c in cals.items()}
-    cmp = R.compare_calibrated(resid, null, n_params={lab: c["n_parameters"] for lab, c in cals.items()},
+    cmp = R.compare_calibrated(resid, null_s, n_params={lab: c["n_parameters"] for lab, c in cals.items()},
                                alpha=float(ranking.separation_alpha))
     cmp["calibrated"] = {lab: {"candidate": c["candidate"], "parameters": c["parameters"],
                                "error_before": c["error_before"], "error_after": c["error_after"],
                                "n_evaluations": len(c["evaluations"])} for lab, c in cals.items()}
-    cmp["seeds"] = list(cal_setup.seeds)
+    cmp["seeds"] = list(scr.seeds)
+    cmp["stage"] = "strength"
     ranking.tie_break = cmp
     winner = cmp["winner"]
     if winner is None:
         return None, cals
     ranking.verdict_signature = winner
     ranking.verdict = SG.base_name(winner)
-    return cals[winner], {lab: c for lab, c in cals.items() if lab != winner}
+    cand = by_label[winner]
+    final = cals[winner]
+    if cand.shape and int(max_evals_shape) > 0:
+        final = calibrate(scr, measured, sigma, cand, error_before=error_before, max_evals_shape=max_evals_shape,
+                          user_modules=user_modules, start=cals[winner])
+    final["seeds"] = list(scr.seeds)
+    if scr is not cal_setup:
+        err, F = error_of(cal_setup, measured, sigma, final["effects"], final["sensor"], user_modules=user_modules)
+        final["error_after_screen"] = final["error_after"]
+        final["error_after"] = float(err)
+        final["residual_z"] = Z.residual_z(measured, F, sigma)
+        final["seeds"] = list(cal_setup.seeds)
+    return final, {lab: c for lab, c in cals.items() if lab != winner}
 
 
 def _params_text(params: dict) -> str:
