@@ -6,6 +6,5 @@ write_catalog_summary(
     list(snakemake.input.stores),
     snakemake.output.summary,
     protocol=snakemake.params.protocol,
-    benchmark_files=snakemake.params.benchmarks,
     log_path=snakemake.log[0],
 )

@@ -205,3 +205,28 @@ def test_array_summaries_fill_the_store_exactly_like_summary_datasets():
     with pytest.raises(StoreError, match="Dataset"):
         ChunkAccumulator([7], [{"hour_id": "E1", "event": "E", "plan": "c"}], [0], ["L1", "L2"], ["F01"]).add(
             7, "E1", 0, runs[0], summary_arrays(record_from_run(runs[0]).values, DT, acfg))
+
+
+def test_catalog_summary_takes_job_costs_from_the_store_attributes(tmp_path):
+    """catalog.json's job figures come from the stores (catalog_job has no `benchmark:`):
+    wall total/max from ``wall_s``, peak RSS from ``max_rss_mb`` (exact sums/maxima of
+    the attributes written); a store without ``max_rss_mb`` gives None, not 0."""
+    from mooredsim.catalog.store import catalog_summary
+
+    paths = []
+    for name, cfgs, attrs in (("c000", [1, 2], {"wall_s": 2.5, "max_rss_mb": 410.2}),
+                              ("c001", [3], {"wall_s": 4.0, "max_rss_mb": 455.7})):
+        acc = ChunkAccumulator(cfgs, HOURS, [11], ["L1"], ["F01"])
+        for c in cfgs:
+            for h in HOURS:
+                acc.add(c, h["hour_id"], 11, _run(c, lines=("L1",)), None)
+        paths.append(tmp_path / f"{name}.zarr")
+        write_store(acc.to_dataset(attrs), paths[-1])
+    s = catalog_summary(paths, protocol="paper")
+    assert (s["n_jobs"], s["n_configs"], s["n_runs"]) == (2, 3, 6)
+    assert s["job_wall_s_total"] == pytest.approx(6.5, abs=1e-9) and s["job_wall_s_max"] == pytest.approx(4.0)
+    assert s["job_max_rss_mb_max"] == pytest.approx(455.7)
+    bare = ChunkAccumulator([9], HOURS[:1], [11], ["L1"], ["F01"])
+    bare.add(9, "E1", 11, _run(9, lines=("L1",)), None)
+    write_store(bare.to_dataset({"wall_s": 1.0}), tmp_path / "c002.zarr")
+    assert catalog_summary([tmp_path / "c002.zarr"], protocol="paper")["job_max_rss_mb_max"] is None

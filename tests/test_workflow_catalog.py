@@ -180,6 +180,9 @@ def test_e2e_stores_hold_every_run_summary_without_time_series(e2e):
             "line_broken", "line_broken_time", "failed"} <= set(st.data_vars)
     assert st.sizes["series"] == 27 and st.sizes["channel"] == 9
     assert cat["store_bytes_total"] < 2e6
+    # job costs from the stores' attributes (catalog_job has no benchmark: file)
+    assert cat["job_max_rss_mb_max"] > 50 and cat["job_wall_s_max"] > 0
+    assert not list((res / "logs" / "catalog" / "all").glob("*.benchmark.tsv"))
 
 
 @pytest.mark.slow

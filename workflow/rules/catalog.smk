@@ -30,8 +30,7 @@ rule catalog_forcing:
         excitation=res("catalog", "forcing", "{hour}.nc"),
     log:
         log_path("catalog", "forcing", "{hour}.log"),
-    benchmark:
-        log_path("catalog", "forcing", "{hour}.benchmark.tsv")
+    # no `benchmark:` (see catalog_job): the file's attributes carry the job's CPU and peak RSS
     params:
         hour=lambda w: CATALOG_FORCING_HOURS[w.hour],
         physics=CATALOG_FORCING_CFG,
@@ -78,8 +77,10 @@ rule catalog_job:
         store=directory(res("catalog", "{phase}", "{chunk}.zarr")),
     log:
         log_path("catalog", "{phase}", "{chunk}.log"),
-    benchmark:
-        log_path("catalog", "{phase}", "{chunk}.benchmark.tsv")
+    # no `benchmark:` here: Snakemake's psutil sampler (a new thread every 0.5 s, then
+    # 30 s, each walking /proc for the job's children and reading its smaps_rollup) was
+    # about half the controller's CPU on the catalog stage; the job records its own
+    # wall, CPU (getrusage) and peak RSS in the store's attributes (docs/catalog.md)
     params:
         rows=lambda w: CATALOG_PLAN.phases[w.phase].chunks[w.chunk],
         hours=lambda w: CATALOG_PLAN.phases[w.phase].hours,
@@ -128,8 +129,6 @@ rule catalog_summary:
         log_path("catalog", "catalog_summary.benchmark.tsv")
     params:
         protocol=CATALOG_PLAN.protocol,
-        benchmarks=lambda w: [log_path("catalog", ph, f"{c}.benchmark.tsv")
-                              for ph in CATALOG_PLAN.phases for c in CATALOG_PLAN.phases[ph].chunks],
     resources:
         mem_mb=500,
         runtime=10,

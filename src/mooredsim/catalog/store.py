@@ -267,12 +267,21 @@ def read_benchmark(path) -> dict | None:
     return {k: (float(v) if isinstance(v, (int, float, np.number)) else v) for k, v in df.iloc[0].items()}
 
 
-def catalog_summary(store_paths, *, protocol: str, benchmark_files=()) -> dict:
-    """Headline numbers of the catalog stage from its stores (and job benchmarks)."""
+def catalog_summary(store_paths, *, protocol: str) -> dict:
+    """Headline numbers of the catalog stage from its stores.
+
+    The jobs' costs come from the stores' own attributes (:func:`mooredsim.catalog.jobs.
+    process_cost`, the kernel's ``getrusage``): ``job_wall_s_*`` from ``wall_s``,
+    ``job_max_rss_mb_max`` from ``max_rss_mb`` (the process's true peak RSS, where
+    Snakemake's ``benchmark:`` file sampled it every 0.5-30 s).  ``catalog_job`` carries
+    no ``benchmark:`` directive: its psutil sampling cost the Snakemake controller about
+    half its CPU time (docs/catalog.md, speed session 3).
+    """
     n_runs = n_failed = n_broken = 0
     configs: set[int] = set()
     sizes = []
     walls = []
+    rss = []
     for p in store_paths:
         ds = open_store(p)
         configs.update(int(c) for c in ds["config"].values)
@@ -284,8 +293,8 @@ def catalog_summary(store_paths, *, protocol: str, benchmark_files=()) -> dict:
         sizes.append(store_size_bytes(p))
         if "wall_s" in ds.attrs:
             walls.append(float(ds.attrs["wall_s"]))
-    rss = [b["max_rss"] for b in (read_benchmark(f) for f in benchmark_files)
-           if b is not None and isinstance(b.get("max_rss"), float)]
+        if "max_rss_mb" in ds.attrs:
+            rss.append(float(ds.attrs["max_rss_mb"]))
     return {
         "protocol": protocol,
         "n_jobs": len(store_paths),
@@ -301,13 +310,13 @@ def catalog_summary(store_paths, *, protocol: str, benchmark_files=()) -> dict:
     }
 
 
-def write_catalog_summary(store_paths, out_path, *, protocol: str, benchmark_files=(), log_path=None) -> None:
+def write_catalog_summary(store_paths, out_path, *, protocol: str, log_path=None) -> None:
     """Workflow entry of ``catalog_summary`` (``results/summary/catalog.json``)."""
     from mooredsim.io.atomic import write_json
     from mooredsim.io.logs import setup_logging
 
     logger = setup_logging(log_path)
-    s = catalog_summary(store_paths, protocol=protocol, benchmark_files=benchmark_files)
+    s = catalog_summary(store_paths, protocol=protocol)
     logger.info("catalog: %s", s)
     write_json(s, out_path)
 
