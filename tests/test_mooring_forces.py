@@ -4,6 +4,7 @@ friction, pretension and the conservative generalised forces."""
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numba
 import numpy as np
@@ -289,8 +290,83 @@ def test_scalar_force_path_equals_array_path_bit_for_bit():
         hydrostatic_force(F0, 0, C0, q, sa["x_ref"], False, fs)
         mechanical_force_pre(q, v, sa["fair_B"], sa["boll_E"], l_inv, l_sq, sa["l_strain"], sa["l_tension"], l_slope,
                              sa["broken"], sa["f_pos"], sa["half_beam"], sa["f_defl"], sa["f_reac"], f_slope, sa["f_h"],
-                             sa["f_mu"], sa["v_reg"], Ts, Rs, fs)
+                             sa["f_mu"], sa["v_reg"], Ts, Rs, fs, np.full(7 * sa["n_lines"], np.nan))
         assert np.array_equal(fs, fa), (k, fs - fa)
         assert np.array_equal(Ts, Ta) and np.array_equal(Rs, Ra), k
         n_contact += int(np.any(Ra > 0.0))
     assert 40 <= n_contact <= 360, n_contact  # both regimes sampled
+
+
+def _lines_sum_one_pass(x0, y0, z0, R, fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope, broken, tens_out):
+    """The former single-pass line sum (SOLVER 4 before the two-pass form), in plain Python
+    floats (IEEE double, correctly rounded sqrt, no fused multiply-add): the reference of
+    the two-pass :func:`lines_sum_scalar`."""
+    sfx = sfy = sfz = smx = smy = smz = 0.0
+    for i in range(fair_B.shape[0]):
+        if broken[i]:
+            tens_out[i] = 0.0
+            continue
+        px, py, pz = (float(c) for c in fair_B[i])
+        rx = R[0][0] * px + R[0][1] * py + R[0][2] * pz
+        ry = R[1][0] * px + R[1][1] * py + R[1][2] * pz
+        rz = R[2][0] * px + R[2][1] * py + R[2][2] * pz
+        dx = float(boll_E[i, 0]) - (x0 + rx)
+        dy = float(boll_E[i, 1]) - (y0 + ry)
+        dz = float(boll_E[i, 2]) - (z0 + rz)
+        L2 = dx * dx + dy * dy + dz * dz
+        if L2 <= float(L0_sq[i]):
+            tens_out[i] = 0.0
+            continue
+        L = math.sqrt(L2)
+        e = L * float(inv_L0[i]) - 1.0
+        k = 0
+        while k < strain.shape[1] - 2 and e > float(strain[i, k + 1]):
+            k += 1
+        T = float(tension[i, k]) + float(slope[i, k]) * (e - float(strain[i, k]))
+        if T < 0.0:
+            T = 0.0
+        tens_out[i] = T
+        s = T / L
+        fx, fy, fz = s * dx, s * dy, s * dz
+        sfx += fx
+        sfy += fy
+        sfz += fz
+        smx += ry * fz - rz * fy
+        smy += rz * fx - rx * fz
+        smz += rx * fy - ry * fx
+    return sfx, sfy, sfz, smx, smy, smz
+
+
+def test_two_pass_line_sum_equals_single_pass_bit_for_bit():
+    """``lines.lines_sum_scalar`` (two passes: lever arms and forces of the taut lines
+    stored with a taut flag, then Σ F and Σ r × F) equals the former single pass
+    (:func:`_lines_sum_one_pass`, the same operations in plain Python floats) with
+    tolerance 0 — resultant and every tension — on 400 random states with slack, taut
+    and broken lines (a line summed twice, a slack or broken one summed, a stale flag
+    from the previous call, or another summation order fails it).  The scratch starts
+    as NaN and is reused between calls, as in the kernel."""
+    from mooredsim.mooring.lines import line_tables, lines_sum_scalar
+    from mooredsim.solver.kernel import rotation_scalars
+
+    sa = system_arrays(ship_system())
+    l_inv, l_sq, l_slope = line_tables(sa["L0"], sa["l_strain"], sa["l_tension"])
+    nl = sa["n_lines"]
+    work = np.full(7 * nl, np.nan)
+    rng = np.random.default_rng(11)
+    n_slack = n_taut = 0
+    for k in range(400):
+        q = sa["x_ref"] + np.concatenate([rng.uniform(-2.0, 2.0, 3), rng.uniform(-0.05, 0.05, 3)])
+        broken = rng.random(nl) < 0.15
+        R00, R01, R02, R10, R11, R12, R20, R21, R22, _, _ = rotation_scalars(q[3], q[4], q[5])
+        T2 = np.full(nl, np.nan)
+        got = lines_sum_scalar(q[0], q[1], q[2], R00, R01, R02, R10, R11, R12, R20, R21, R22, sa["fair_B"],
+                               sa["boll_E"], l_inv, l_sq, sa["l_strain"], sa["l_tension"], l_slope, broken, T2, work)
+        T1 = np.full(nl, np.nan)
+        ref = _lines_sum_one_pass(float(q[0]), float(q[1]), float(q[2]),
+                                  ((R00, R01, R02), (R10, R11, R12), (R20, R21, R22)), sa["fair_B"], sa["boll_E"],
+                                  l_inv, l_sq, sa["l_strain"], sa["l_tension"], l_slope, broken, T1)
+        assert np.array_equal(np.array(got), np.array(ref)), (k, np.array(got) - np.array(ref))
+        assert np.array_equal(T2, T1), k
+        n_taut += int(np.sum(T1 > 0.0))
+        n_slack += int(np.sum((T1 == 0.0) & ~broken))
+    assert n_taut > 400 and n_slack > 400, (n_taut, n_slack)  # both regimes sampled

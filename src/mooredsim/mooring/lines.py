@@ -207,32 +207,33 @@ def lines_sum_pre(pos, R, fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope,
     """
     return lines_sum_scalar(pos[0], pos[1], pos[2], R[0, 0], R[0, 1], R[0, 2], R[1, 0], R[1, 1], R[1, 2],
                             R[2, 0], R[2, 1], R[2, 2], fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope,
-                            broken, tens_out)
+                            broken, tens_out, np.empty(7 * fair_B.shape[0]))
 
 
 @numba.njit(cache=True, inline="always")
 def lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
-                     fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope, broken, tens_out):
+                     fair_B, boll_E, inv_L0, L0_sq, strain, tension, slope, broken, tens_out, work):
     """:func:`lines_sum_pre` with the CoG position ``(x0, y0, z0)`` (m, earth frame E) and
     the rotation ``R = Rz Ry Rx`` (body→earth, entries ``Rij``) as scalars, so that the
     generated kernel keeps them in registers from :func:`mooredsim.solver.kernel.
     rotation_scalars` instead of a store to and a load from a work array per step.
 
     The tension is the table of the module docstring (:func:`curve_eval`).  A slack line
-    is recognised on ``L² ≤ L0²`` before the square root.  Sums are kept in local
-    scalars (no read-modify-write of an output array per line, which the compiler cannot
-    keep in registers as the arrays may alias).
+    is recognised on ``L² ≤ L0²`` before the square root.
+
+    Two passes over the lines (``work``: scratch of at least 7 n floats): the first forms
+    each taut line's lever arm ``r = R p_B`` and force ``F = (T/L) d`` with only the
+    rotation and the position live (12 values), and stores them with a taut flag; the second sums
+    ``Σ F`` and ``Σ r × F`` in six local scalars.  In one pass the rotation, position and
+    six sums (18 values) exceed the 16 floating-point registers of x86-64, and the sums
+    went through the stack at every line (``inspect_asm``).  The operations and their
+    order are those of the single pass, so the result is the same to the last bit.
     """
     n = fair_B.shape[0]
-    sfx = 0.0
-    sfy = 0.0
-    sfz = 0.0
-    smx = 0.0
-    smy = 0.0
-    smz = 0.0
     for i in range(n):
         if broken[i]:
             tens_out[i] = 0.0
+            work[7 * i + 6] = 0.0
             continue
         px = fair_B[i, 0]
         py = fair_B[i, 1]
@@ -246,6 +247,7 @@ def lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
         L2 = dx * dx + dy * dy + dz * dz
         if L2 <= L0_sq[i]:
             tens_out[i] = 0.0
+            work[7 * i + 6] = 0.0
             continue
         L = np.sqrt(L2)
         T = curve_eval(L * inv_L0[i] - 1.0, i, strain, tension, slope)
@@ -253,9 +255,30 @@ def lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
             T = 0.0
         tens_out[i] = T
         s = T / L
-        fx = s * dx
-        fy = s * dy
-        fz = s * dz
+        o = 7 * i
+        work[o] = rx
+        work[o + 1] = ry
+        work[o + 2] = rz
+        work[o + 3] = s * dx
+        work[o + 4] = s * dy
+        work[o + 5] = s * dz
+        work[o + 6] = 1.0
+    sfx = 0.0
+    sfy = 0.0
+    sfz = 0.0
+    smx = 0.0
+    smy = 0.0
+    smz = 0.0
+    for i in range(n):
+        o = 7 * i
+        if work[o + 6] == 0.0:
+            continue
+        rx = work[o]
+        ry = work[o + 1]
+        rz = work[o + 2]
+        fx = work[o + 3]
+        fy = work[o + 4]
+        fz = work[o + 5]
         sfx += fx
         sfy += fy
         sfz += fz

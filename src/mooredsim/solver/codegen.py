@@ -71,10 +71,10 @@ def total_force(t, x, v, F_exc, row, Chs, x_ref, fair_B, boll_E, L0, l_strain, l
 @numba.njit(cache=True, inline="always")
 def total_force_pre(t, x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                     broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
-                    tens, reac, f):
+                    tens, reac, f, l_work):
     # adds to f, which holds F_exc - C (x - x_ref) (hydrostatic_force, called before)
     mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
-                         broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f)
+                         broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f, l_work)
     effects_force(t, x, v, eff_p, eff_off, f)
 
 
@@ -88,7 +88,7 @@ def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
     work = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(nl), np.zeros(f_pos.shape[0]), np.zeros(6), np.zeros(6),
             np.array(x0, dtype=np.float64), np.array(v0, dtype=np.float64), np.zeros(n_z), np.zeros(6), np.zeros(6),
             np.zeros(n_z), np.zeros(6), np.zeros((4, 6)), np.zeros((4, 6)), np.zeros((4, n_z)),
-            np.zeros(6))
+            np.zeros(6), np.zeros(7 * nl))
     l_inv, l_sq, l_slope = line_tables(L0, l_strain, l_tension)
     f_slope = curve_slopes(f_defl, f_reac)
     blocks = is_block_pattern(Minv) and is_block_pattern(Chs)
@@ -109,7 +109,7 @@ def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                     fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                     f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
                     max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, l_inv, l_sq, l_slope,
-                    f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, xs, vs, zs, a_s, kv, ka, kdz, hist):
+                    f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, xs, vs, zs, a_s, kv, ka, kdz, hist, l_work):
     """Classic RK4 at fixed step dt; returns (status, last recorded step).
 
     Stages s = 0..3 at t, t + dt/2, t + dt/2, t + dt (excitation rows 2n, 2n+1, 2n+1,
@@ -205,7 +205,7 @@ def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, 
     nl = fair_B.shape[0]
     work = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(nl), np.zeros(f_pos.shape[0]), np.zeros(6), np.zeros(6),
             np.array(x0, dtype=np.float64), np.array(v0, dtype=np.float64), np.zeros(n_z), np.zeros(6),
-            np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(max(1, dn_Phi.shape[1])), np.zeros(6))
+            np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(max(1, dn_Phi.shape[1])), np.zeros(6), np.zeros(7 * nl))
     l_inv, l_sq, l_slope = line_tables(L0, l_strain, l_tension)
     f_slope = curve_slopes(f_defl, f_reac)
     vm_w, vm_ru, vm_su = pack_modes(vm_cf, vm_rad, vm_seg)
@@ -226,7 +226,7 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                  fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                  f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
                  max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, l_inv, l_sq, l_slope,
-                 f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, vs, a_s, a_prev, muz, zt, hist):
+                 f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, vs, a_s, a_prev, muz, zt, hist, l_work):
     """Velocity Verlet at fixed step dt with a predicted velocity for the
     velocity-dependent forces; one force evaluation per step; returns (status, last
     recorded step).
@@ -328,7 +328,7 @@ _FORCE = """\
 hydrostatic_force(F_exc, 2 * n, Chs, {x}, x_ref, blocks, f)
 total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                 broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
-                tens, reac, f)
+                tens, reac, f, l_work)
 if rad_mode == 0:
     if blocks:
         memory_feedthrough_blocks({v}, vm_H, muz, mu)
@@ -347,7 +347,7 @@ _STAGE = """\
 hydrostatic_force(F_exc, 2 * n + {c}, Chs, {x}, x_ref, blocks, f)
 total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                 broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
-            tens, reac, f)
+            tens, reac, f, l_work)
 if rad_mode == 0:
     memory_modal({z}, {v}, md_f, md_io, mr_f, mr_io, md_D, mu, {dz})
     memory_state_space({z}, {v}, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, mu, {dz})

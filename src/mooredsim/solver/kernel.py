@@ -183,13 +183,14 @@ def hydrostatic_force(F_exc, row, Chs, x, x_ref, blocks, f):
 
 @numba.njit(cache=True, inline="always")
 def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope, broken,
-                         f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f):
+                         f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f, l_work):
     """The integrator's form of :func:`mechanical_force`: **adds** the lines and fenders
     to ``f``, which holds ``F_exc[row] − C (x − x_ref)`` from :func:`hydrostatic_force`
     (the generated kernel calls both; same arithmetic as :func:`mechanical_force`, so the
     same result to the last bit), with the line constants of
     :func:`mooredsim.mooring.lines.line_tables` and the fender curve slopes
-    (:func:`mooredsim.mooring.lines.curve_slopes`) precomputed.
+    (:func:`mooredsim.mooring.lines.curve_slopes`) precomputed; ``l_work`` the lines'
+    scratch (≥ 7 per line, :func:`~mooredsim.mooring.lines.lines_sum_scalar`).
 
     Scalar replacement: the position, velocity, the rotation and ``ω = Tm η̇`` are read
     or formed once into local scalars (:func:`rotation_scalars`) and handed to
@@ -202,7 +203,7 @@ def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension,
     The excitation and the stiffness are not arguments here: CPython compiles a call
     with more than 30 positional arguments as ``f(*args)`` (its stack-use guideline),
     which numba cannot inline ("Calling a closure with *args is unsupported"); the
-    generated ``total_force_pre`` stays at 25.
+    generated ``total_force_pre`` stays at 26.
     """
     x0 = x[0]
     y0 = x[1]
@@ -210,7 +211,7 @@ def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension,
     R00, R01, R02, R10, R11, R12, R20, R21, R22, sp, cp = rotation_scalars(x[3], x[4], x[5])
     lx, ly, lz, lmx, lmy, lmz = lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
                                                  fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
-                                                 broken, tens)
+                                                 broken, tens, l_work)
     v3 = v[3]
     v4 = v[4]
     v5 = v[5]
