@@ -167,3 +167,57 @@ def test_two_pass_sensor_acceleration_equals_present_kernel_bit_for_bit():
     np.testing.assert_array_equal(got, ref)
     assert np.isnan(got[-7:]).all() and np.isfinite(got[:-7]).all()
     assert np.abs(got[:-7]).max() > 0.1  # the rotational terms are exercised
+
+
+def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
+    """``run.output_block`` (the six output arrays of a run as views of one float64 block,
+    so that a 3-h run's ≈ 15 MB are one allocation above numpy's 4 MiB huge-page
+    threshold): each view has its shape, is C-contiguous (the kernel's array type) and
+    float64; the views tile the block without overlap (each filled with its own value,
+    every other view keeps its values; their total size equals the block's); ``fill_nan``
+    gives NaN everywhere.  A run's Dataset variables share that one base block, and the
+    record equals the one computed with separately allocated outputs exactly (tolerance
+    0: the kernel writes the same numbers whatever the memory)."""
+    from mooredsim.solver.run import output_block, prepare_model, make_forcing, run_system
+    from mooredsim.solver.radiation import closed_form_database
+
+    rows, nl, nf, ns = 57, 9, 5, 41
+    views = output_block(rows, nl, nf, ns)
+    shapes = [(rows, 6), (rows, 6), (rows, 6), (rows, nl), (rows, nf), (ns, 3)]
+    assert [v.shape for v in views] == shapes
+    assert all(v.flags.c_contiguous and v.dtype == np.float64 for v in views)
+    base = views[0].base
+    assert all(v.base is base for v in views) and base.size == sum(r * w for r, w in shapes)
+    for k, v in enumerate(views):
+        v[...] = float(k)
+    for k, v in enumerate(views):
+        assert np.all(v == float(k)), k
+    assert all(np.isnan(v).all() for v in output_block(rows, nl, nf, ns, fill_nan=True))
+
+    db = closed_form_database(coupling=0.2)
+    model = prepare_model(db, 0.2, "state_space")
+    t = np.arange(2 * int(round((60.0 + 20.0) / 0.2)) + 1) * 0.1
+    F = np.zeros((t.size, 6))
+    F[:, 1] = 2.0e5 * np.sin(2 * np.pi * t / 9.0)
+    F[:, 5] = 1.0e6 * np.cos(2 * np.pi * t / 11.0)
+    forcing = make_forcing(model, F, ramp_s=20.0, duration_s=60.0)
+    ds = run_system(forcing, ship_system(hysteresis=0.1, mu=0.2), sensor_B=(10.0, 2.0, 5.0))
+    bases = {id(np.asarray(ds[v].values).base) for v in
+             ("motion", "velocity", "acceleration_sensor", "line_tension", "fender_reaction")}
+    assert len(bases) == 1, bases
+
+    # the same run with separately allocated outputs
+    import mooredsim.solver.run as run_mod
+
+    def separate(rows_, nl_, nf_, ns_, *, fill_nan=False):
+        mk = (lambda s: np.full(s, np.nan)) if fill_nan else np.empty
+        return mk((rows_, 6)), mk((rows_, 6)), mk((rows_, 6)), mk((rows_, nl_)), mk((rows_, nf_)), mk((ns_, 3))
+
+    orig = run_mod.output_block
+    run_mod.output_block = separate
+    try:
+        ds_sep = run_system(forcing, ship_system(hysteresis=0.1, mu=0.2), sensor_B=(10.0, 2.0, 5.0))
+    finally:
+        run_mod.output_block = orig
+    assert not ds.attrs["failed"]
+    xr.testing.assert_identical(ds, ds_sep)

@@ -260,18 +260,48 @@ def sensor_acceleration_rows(x, v, a, sensor_B, out):
         sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out)
 
 
-def sensor_acceleration(x, v, a, sensor_B) -> np.ndarray:
+def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, fill_nan: bool = False):
+    """The output arrays of one run as C-contiguous views of **one** float64 block:
+    ``(x, v, a)`` (rows, 6), tensions (rows, n_lines), reactions (rows, n_fenders) and the
+    sensor acceleration (sensor_rows, 3); uninitialised (the integrator writes every row),
+    or NaN with ``fill_nan``.
+
+    Why one block: a 3-h run's outputs are ≈ 15 MB of fresh memory whenever the previous
+    runs' Datasets are still alive (``simulate_batch`` returns them all; a caller that
+    keeps the last result), and five or six separate arrays of 1.3–4.0 MB each are
+    below numpy's 4 MiB threshold for ``madvise(MADV_HUGEPAGE)``, so the kernel maps them
+    4-KiB page by page (≈ 1,500–2,000 minor faults per run, measured).  One block above
+    the threshold is eligible for transparent huge pages where the system allows them
+    (``/sys/kernel/mm/transparent_hugepage/enabled``: ``always`` or ``madvise``).  The
+    views keep the block alive as long as any of them is referenced.
+    """
+    widths = ((rows, 6), (rows, 6), (rows, 6), (rows, n_lines), (rows, n_fenders), (sensor_rows, 3))
+    total = sum(r * w for r, w in widths)
+    block = np.full(total, np.nan) if fill_nan else np.empty(total)
+    out, o = [], 0
+    for r, w in widths:
+        out.append(block[o:o + r * w].reshape(r, w))
+        o += r * w
+    return tuple(out)
+
+
+def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
     """Kinematic acceleration of the body point ``sensor_B`` (m, from the CoG) in body axes.
 
     ``a_P = a_G + α × r + ω × (ω × r)``, ``r = R s_B``, ``ω = T η̇``,
-    ``α = T η̈ + Ṫ η̇``; returned as ``Rᵀ a_P`` (m/s², time × 3).
+    ``α = T η̈ + Ṫ η̇``; returned as ``Rᵀ a_P`` (m/s², time × 3), into ``out`` (C-contiguous
+    (time, 3) float64) when given.
     (:func:`sensor_acceleration_rows`, the numbers of
     :func:`mooredsim.solver.kernel.sensor_acceleration_body`.)
     """
     x = np.ascontiguousarray(x, dtype=float)
     v = np.ascontiguousarray(v, dtype=float)
     a = np.ascontiguousarray(a, dtype=float)
-    out = np.empty((x.shape[0], 3))
+    if out is None:
+        out = np.empty((x.shape[0], 3))
+    elif out.shape != (x.shape[0], 3) or out.dtype != np.float64 or not out.flags.c_contiguous:
+        raise ValueError(f"sensor_acceleration: out must be C-contiguous float64 of shape {(x.shape[0], 3)}, "
+                         f"got {out.dtype} {out.shape}")
     sensor_acceleration_rows(x, v, a, np.ascontiguousarray(sensor_B, dtype=float).reshape(3), out)
     return out
 
@@ -386,14 +416,8 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
         x_eq = np.full(6, np.nan)
     # the integrator writes every row up to the last recorded step; rows after a
     # failure are set to NaN below
-    def alloc(shape):
-        return np.full(shape, np.nan) if failed else np.empty(shape)
-
-    out_x = alloc((n + 1, 6))
-    out_v = alloc((n + 1, 6))
-    out_a = alloc((n + 1, 6))
-    out_T = alloc((n + 1, nl))
-    out_R = alloc((n + 1, nf))
+    k0 = int(round(forcing.ramp_s / dt))
+    out_x, out_v, out_a, out_T, out_R, out_acc = output_block(n + 1, nl, nf, n + 1 - k0, fill_nan=failed)
     broken_time = np.full(nl, np.nan)
     if not failed:
         x0 = x_eq.copy()
@@ -406,8 +430,7 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
             failed, reason = True, f"{STATUS[int(status)]} at t = {last * dt - forcing.ramp_s:.1f} s"
             for arr in (out_x, out_v, out_a, out_T, out_R):
                 arr[last + 1:] = np.nan
-    k0 = int(round(forcing.ramp_s / dt))
-    acc = sensor_acceleration(out_x[k0:], out_v[k0:], out_a[k0:], sensor_B)
+    acc = sensor_acceleration(out_x[k0:], out_v[k0:], out_a[k0:], sensor_B, out=out_acc)
     attrs = {"failed": bool(failed), "failure_reason": reason, "dt_s": dt, "ramp_s": forcing.ramp_s,
              "radiation": {0: "state_space", 1: "convolution", 2: "none"}[rad.mode],
              "integrator": m.integrator,
