@@ -170,12 +170,13 @@ def test_two_pass_sensor_acceleration_equals_present_kernel_bit_for_bit():
 
 
 def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
-    """``run.output_block`` (the six output arrays of a run as views of one float64 block,
-    so that a 3-h run's ≈ 15 MB are one allocation above numpy's 4 MiB huge-page
-    threshold): each view has its shape, is C-contiguous (the kernel's array type) and
-    float64; the views tile the block without overlap (each filled with its own value,
-    every other view keeps its values; their total size equals the block's); ``fill_nan``
-    gives NaN everywhere.  A run's Dataset variables share that one base block, and the
+    """``run.output_block`` (the five returned output arrays of a run as views of one
+    float64 block, so that a 3-h run's ≈ 13 MB are one allocation above numpy's 4 MiB
+    huge-page threshold; the CoG acceleration separate): each array has its shape, is
+    C-contiguous (the kernel's array type) and float64; the five views tile the block
+    without overlap (each filled with its own value, every other keeps its values; their
+    total size equals the block's), the acceleration is not in it; ``fill_nan`` gives NaN
+    everywhere.  A run's Dataset variables share that one base block, and the
     record equals the one computed with separately allocated outputs exactly (tolerance
     0: the kernel writes the same numbers whatever the memory)."""
     from mooredsim.solver.run import output_block, prepare_model, make_forcing, run_system
@@ -187,7 +188,9 @@ def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
     assert [v.shape for v in views] == shapes
     assert all(v.flags.c_contiguous and v.dtype == np.float64 for v in views)
     base = views[0].base
-    assert all(v.base is base for v in views) and base.size == sum(r * w for r, w in shapes)
+    kept = [v for k, v in enumerate(views) if k != 2]
+    assert all(v.base is base for v in kept) and base.size == sum(r * w for k, (r, w) in enumerate(shapes) if k != 2)
+    assert not np.shares_memory(views[2], base)
     for k, v in enumerate(views):
         v[...] = float(k)
     for k, v in enumerate(views):

@@ -261,28 +261,31 @@ def sensor_acceleration_rows(x, v, a, sensor_B, out):
 
 
 def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, fill_nan: bool = False):
-    """The output arrays of one run as C-contiguous views of **one** float64 block:
-    ``(x, v, a)`` (rows, 6), tensions (rows, n_lines), reactions (rows, n_fenders) and the
-    sensor acceleration (sensor_rows, 3); uninitialised (the integrator writes every row),
-    or NaN with ``fill_nan``.
+    """The output arrays of one run: ``(x, v, a)`` (rows, 6), tensions (rows, n_lines),
+    reactions (rows, n_fenders) and the sensor acceleration (sensor_rows, 3), all
+    C-contiguous float64; uninitialised (the integrator writes every row), or NaN with
+    ``fill_nan``.  The five that the run's Dataset returns are views of **one** block;
+    the CoG acceleration ``a`` (used only for the sensor acceleration) is separate, so it
+    is freed with the run and a kept Dataset holds no more memory than before.
 
-    Why one block: a 3-h run's outputs are ≈ 15 MB of fresh memory whenever the previous
-    runs' Datasets are still alive (``simulate_batch`` returns them all; a caller that
-    keeps the last result), and five or six separate arrays of 1.3–4.0 MB each are
-    below numpy's 4 MiB threshold for ``madvise(MADV_HUGEPAGE)``, so the kernel maps them
-    4-KiB page by page (≈ 1,500–2,000 minor faults per run, measured).  One block above
-    the threshold is eligible for transparent huge pages where the system allows them
+    Why one block: a 3-h run's returned outputs are ≈ 13 MB of fresh memory whenever the
+    previous runs' Datasets are still alive (``simulate_batch`` returns them all; a caller
+    that keeps the last result), and separate arrays of 1.3–4.0 MB each are below numpy's
+    4 MiB threshold for ``madvise(MADV_HUGEPAGE)``, so the kernel maps them 4-KiB page by
+    page (≈ 1,500–2,800 minor faults per run, measured).  One block above the threshold is
+    eligible for transparent huge pages where the system allows them
     (``/sys/kernel/mm/transparent_hugepage/enabled``: ``always`` or ``madvise``).  The
     views keep the block alive as long as any of them is referenced.
     """
-    widths = ((rows, 6), (rows, 6), (rows, 6), (rows, n_lines), (rows, n_fenders), (sensor_rows, 3))
+    widths = ((rows, 6), (rows, 6), (rows, n_lines), (rows, n_fenders), (sensor_rows, 3))
     total = sum(r * w for r, w in widths)
     block = np.full(total, np.nan) if fill_nan else np.empty(total)
     out, o = [], 0
     for r, w in widths:
         out.append(block[o:o + r * w].reshape(r, w))
         o += r * w
-    return tuple(out)
+    a = np.full((rows, 6), np.nan) if fill_nan else np.empty((rows, 6))
+    return out[0], out[1], a, out[2], out[3], out[4]
 
 
 def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
