@@ -15,7 +15,12 @@ Prints ``name=value`` lines:
                            (0 when the outputs of a kept directory were up to date);
 ``fraction_controller_cpu_s``: CPU seconds of the Snakemake controller process itself
                            during ``snakemake catalog`` on the fraction (its jobs excluded;
-                           ``/proc/<pid>/stat``), start-up and DAG included;
+                           ``/proc/<pid>/stat``), start-up and DAG included (the excitation
+                           files are made beforehand by ``snakemake catalog_forcing_index``);
+``controller_cpu_s_per_job``: that minus the controller CPU of ``snakemake catalog -n`` on
+                           the finished fraction (start-up + DAG + up-to-date checks), per job
+                           run (the catalog jobs + ``catalog_table`` + ``catalog_summary``);
+``dag_catalog_controller_cpu_s``: controller CPU of ``snakemake catalog -n`` on the full default;
 ``forcing_job_cpu_s``      CPU seconds of one ``catalog_forcing`` job (one hour, 3 seeds):
                            start-up + synthesis, from the file's attributes;
 ``job_startup_cpu_s``      CPU seconds of a ``catalog_job`` before its first line of work
@@ -28,8 +33,12 @@ Prints ``name=value`` lines:
                            lazy imports);
 ``job_store_write_cpu_s``  CPU seconds of writing one job's zarr store (re-written here,
                            zarr imported beforehand);
-``job_process_cpu_s``      CPU seconds of a whole ``catalog_job`` process as Snakemake's
-                           ``benchmark:`` file records it (``cpu_time``), and
+``job_process_cpu_s``      CPU seconds of a whole ``catalog_job`` process: the CPU of every
+                           process ``snakemake catalog`` waited for (``getrusage`` children:
+                           the controller and its jobs, exit included) minus the controller's
+                           own and the ``benchmark:`` ``cpu_time`` of ``catalog_table`` and
+                           ``catalog_summary``, per catalog job (``catalog_job`` has no
+                           ``benchmark:`` file: its sampling cost the controller), and
 ``job_after_runs_cpu_s``   its part after the runs (that minus ``cpu_startup_s`` and
                            ``cpu_runs_s``): the zarr import, the store write and the
                            interpreter's exit — the scaling takes this, or the store write
@@ -46,7 +55,10 @@ Prints ``name=value`` lines:
                            ``all_in``: the full default's scaled CPU time (below) per run;
 ``full_catalog_cpu_h`` / ``full_catalog_wall_min_2cores``: the full default, scaled as
                            32 forcing jobs + 162 × (start-up + set-up + first-hour extra +
-                           after-runs part + 32 × ``job_cpu_s_per_hour``), over 2 cores;
+                           after-runs part + 32 × ``job_cpu_s_per_hour``) + the controller
+                           (``dag_catalog_controller_cpu_s`` + 197 jobs ×
+                           ``controller_cpu_s_per_job``; it competes with the jobs for the
+                           cores), over 2 cores; ``full_controller_cpu_s`` that last part;
 ``skill_ms_per_store`` / ``skill_ms_per_cell``: in-process CPU time of
                            :func:`mooredsim.catalog.skill.score_stores` without the noise
                            floor, split into a cost per store (open, load, the reference
@@ -92,8 +104,12 @@ FULL_CONFIGS, FULL_HOURS, FULL_JOBS = 648, 32, 162
 def snakemake(args, workdir, configfiles, timeout=7200, *, cpu=None):
     """Run snakemake; return (wall s, stdout).  With ``cpu`` (a dict), ``cpu["controller_s"]``
     receives the controller process's own CPU seconds (user + system, its jobs excluded),
-    read from ``/proc/<pid>/stat`` until it exits."""
+    read from ``/proc/<pid>/stat`` until it exits, and ``cpu["waited_s"]`` the CPU of the
+    controller and every process it waited for (``getrusage(RUSAGE_CHILDREN)`` difference)."""
     import os
+    import resource
+
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
 
     cmd = [sys.executable, "-m", "snakemake", *args, "-s", str(ROOT / "Snakefile"), "-d", str(workdir),
            "--workflow-profile", "none", "--configfile", *[str(c) for c in configfiles]]
@@ -117,7 +133,9 @@ def snakemake(args, workdir, configfiles, timeout=7200, *, cpu=None):
     if proc.returncode != 0:
         raise RuntimeError(f"snakemake failed: {' '.join(cmd)}\n{stderr[-3000:]}")
     if cpu is not None:
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpu["controller_s"] = own
+        cpu["waited_s"] = (ru1.ru_utime + ru1.ru_stime) - (ru0.ru_utime + ru0.ru_stime)
     return time.perf_counter() - t0, stdout
 
 
@@ -139,8 +157,10 @@ def main(argv=None) -> int:
     (work / "dag").mkdir(exist_ok=True)
     stand_in = work / "dag.yaml"
     stand_in.write_text(yaml.safe_dump({"campaign": {"source": str(work / "campaign")}}, sort_keys=False))
-    t, _ = snakemake(["catalog", "-n"], work / "dag", [CONFIG])
+    dag_ctl: dict = {}
+    t, _ = snakemake(["catalog", "-n"], work / "dag", [CONFIG], cpu=dag_ctl)
     print(f"dag_catalog_s={t:.2f}")
+    print(f"dag_catalog_controller_cpu_s={dag_ctl['controller_s']:.2f}")
     t, _ = snakemake(["catalog", "skill", "select", "validate", "-n"], work / "dag", [CONFIG, stand_in])
     print(f"dag_all_stages_s={t:.2f}")
 
@@ -159,8 +179,11 @@ def main(argv=None) -> int:
     if not (camp / "forcing.csv").exists():
         write_measurements(cfg, hydro, hours, camp, find_row, find_hour, physics_config, simulate_run)
     warm_caches(cfg, hydro)
+    snakemake(["catalog_forcing_index", "--cores", "2"], work, [CONFIG, over])
     ctl: dict = {}
     t_cat, _ = snakemake(["catalog", "--cores", "2"], work, [CONFIG, over], cpu=ctl)
+    idle: dict = {}
+    snakemake(["catalog", "-n"], work, [CONFIG, over], cpu=idle)
     t_sk, _ = snakemake(["skill", "--cores", "2"], work, [CONFIG, over])
     n_runs = len(ids) * len(hours) * len(cfg["simulation"]["seeds"])
     print(f"fraction_runs={n_runs}")
@@ -169,6 +192,9 @@ def main(argv=None) -> int:
     print(f"fraction_controller_cpu_s={ctl.get('controller_s', 0.0):.2f}")
     res = work / "results"
     stores = sorted((res / "catalog" / "all").glob("*.zarr"))
+    n_jobs_run = len(stores) + 2  # + catalog_table, catalog_summary
+    ctl_per_job = max(ctl["controller_s"] - idle["controller_s"], 0.0) / n_jobs_run
+    print(f"controller_cpu_s_per_job={ctl_per_job:.3f}")
     attrs = [open_store(p).attrs for p in stores]
     forcing = forcing_costs(res / "catalog" / "forcing", hours)
     n_h = len(hours)
@@ -184,11 +210,12 @@ def main(argv=None) -> int:
     per_hour_cpu = sum(h for h, _ in later) / len(later)
     first_extra = sum(a["hour_cpu_s"][0] for a in attrs) / len(attrs) - per_hour_cpu
     runs_per_hour = attrs[0]["n_runs"] / n_h
-    # the whole job process (Snakemake's benchmark file): what follows the runs
-    procs = [read_benchmark(res / "logs" / "catalog" / "all" / f"{p.stem}.benchmark.tsv") for p in stores]
-    process = [b["cpu_time"] for b in procs if b and "cpu_time" in b]
-    after = [b["cpu_time"] - a["cpu_startup_s"] - a["cpu_runs_s"] for b, a in zip(procs, attrs) if b and "cpu_time" in b]
-    after_runs = sum(after) / len(after) if after else 0.0
+    # the whole job processes (every process snakemake waited for, minus the controller and
+    # the two small rules with benchmark: files): what follows the runs
+    others = [read_benchmark(res / "logs" / "catalog" / f"{r}.benchmark.tsv") for r in ("catalog_table", "catalog_summary")]
+    jobs_cpu = ctl["waited_s"] - ctl["controller_s"] - sum(b["cpu_time"] for b in others if b)
+    process = [jobs_cpu / len(stores)]
+    after_runs = process[0] - sum(a["cpu_startup_s"] + a["cpu_runs_s"] for a in attrs) / len(attrs)
     print(f"forcing_job_cpu_s={forcing_job:.2f}")
     print(f"job_startup_cpu_s={startup:.2f}")
     print(f"job_setup_cpu_s={setup:.2f}")
@@ -202,9 +229,11 @@ def main(argv=None) -> int:
         v = sum(sp[i] for _, sp in later) / len(later) / runs_per_hour
         print(f"{k[:-2]}_ms_per_run={1000 * v:.1f}")
     job_full = startup + setup + max(first_extra, 0.0) + max(write, after_runs) + FULL_HOURS * per_hour_cpu
-    all_in = (FULL_HOURS * forcing_job + FULL_JOBS * job_full) / (FULL_CONFIGS * FULL_HOURS * 3)
+    full_ctl = dag_ctl["controller_s"] + (FULL_JOBS + FULL_HOURS + 3) * ctl_per_job
+    full_cpu_s = FULL_HOURS * forcing_job + FULL_JOBS * job_full + full_ctl
+    all_in = full_cpu_s / (FULL_CONFIGS * FULL_HOURS * 3)
     print(f"all_in_ms_per_run={1000 * all_in:.1f}")
-    full_cpu_s = FULL_HOURS * forcing_job + FULL_JOBS * job_full
+    print(f"full_controller_cpu_s={full_ctl:.0f}")
     print(f"full_catalog_cpu_h={full_cpu_s / 3600:.2f}")
     print(f"full_catalog_wall_min_2cores={full_cpu_s / 2 / 60:.1f}")
     sk = read_benchmark(res / "logs" / "skill" / "skill_tables_all.benchmark.tsv")
