@@ -425,6 +425,9 @@ def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, b
         err, F = error_of(cal_setup, measured, sigma, final["effects"], final["sensor"], user_modules=user_modules)
         final["error_after_screen"] = final["error_after"]
         final["error_after"] = float(err)
+        # the stage-1 optimum was measured on the screen's seeds only (not comparable)
+        final["error_strength_only_screen"] = final["error_strength_only"]
+        final["error_strength_only"] = None
         final["residual_z"] = Z.residual_z(measured, F, sigma)
         final["seeds"] = list(cal_setup.seeds)
     return final, {lab: c for lab, c in cals.items() if lab != winner}

@@ -103,8 +103,11 @@ def describe_tie_break(ranking: Ranking) -> str:
     errs = ", ".join(f"{_base(lab)} {cal.get(lab, {}).get('error_after', err.get(lab, float('nan'))):.2f}"
                      for lab in sorted(err, key=lambda k: err[k]))
     before = next((c["error_before"] for c in cal.values() if "error_before" in c), None)
-    head = (f"calibrated, the joint errors (baseline {before:.2f}) are {errs}" if before is not None
-            else f"calibrated, the joint errors are {errs}")
+    how = "calibrated"
+    if tb.get("stage") == "strength":  # the diagnosis-5 screen: strength only, on its own seeds
+        how = f"with the strength calibrated on {len(tb.get('seeds') or [])} seeds"
+    head = (f"{how}, the joint errors (baseline {before:.2f}) are {errs}" if before is not None
+            else f"{how}, the joint errors are {errs}")
     zs = "; ".join(f"{_base(lab)} z = {c['z']:.1f}" for lab, c in (tb.get("comparisons") or {}).items())
     if tb.get("winner"):
         return (f"{head}: {_base(tb['winner'])} fits better than the others beyond the noise "
