@@ -619,3 +619,86 @@ def test_tie_break_names_the_candidate_whose_calibration_fits_better(monkeypatch
     tie = DR2.diagnose(setup2, measured2, prepared=prep2, do_calibrate=False)
     assert tie.ranking.verdict == R.UNEXPLAINED and tie.calibration is None
     assert "not separated either" in tie.text and "remaining candidates: alpha and beta" in tie.text
+
+
+def test_fender_stick_slip_force_is_stribeck_with_stiction_and_its_moments(study_cfg):
+    """fender_stick_slip (Olsson et al. 1998, Eq. 7, Gaussian Stribeck curve): with a
+    pure surge velocity v of the hull, the total friction is −F_d [1 + (r − 1)
+    exp(−(v/v_s)²)] tanh(v/v_reg) (the per-fender weights sum to 1), so it peaks at r·F_d
+    just above v_reg (stiction) and falls to F_d well above v_s (rel. 1e-9); it is zero
+    at rest, odd in v, and its moments are r_i × F_i of the fenders' contact points (yaw
+    b F_x, pitch Σ z_i F_x,i; rel. 1e-12).  The candidate's defaults differ from the
+    synthetic truth's stick–slip law (the issue's demand: another form, other parameters)."""
+    import types
+
+    from mooredsim.diagnosis import effects as DE
+    from mooredsim.diagnosis.synthetic import STICK_SLIP_DEFAULTS
+
+    hydro = types.SimpleNamespace(attrs={"cog_ship_frame": [-11.0, 0.0, 9.0]})
+    ctx = types.SimpleNamespace(config=study_cfg, hydro=hydro)
+    fd, r, vs, vreg = 6.0e4, 2.0, 0.01, 0.002
+    p = DE._stick_slip_pack(ctx, {"dynamic_force_N": fd, "stiction_ratio": r, "stribeck_velocity_ms": vs,
+                                  "v_reg_ms": vreg})
+    n = int(p[5])
+    x, z, w = p[6:6 + n], p[6 + n:6 + 2 * n], p[6 + 2 * n:]
+    assert n == 5 and abs(w.sum() - 1.0) < 1e-12 and np.all(w > 0)
+    assert np.allclose(x, np.array([72.0, 36.0, 0.0, -36.0, -72.0]) - float(study_cfg["ship"]["midship_x_m"]) + 11.0)
+
+    def force(v):
+        out = np.zeros(6)
+        vel = np.zeros(6)
+        vel[0] = v
+        DE.fender_stick_slip_force(0.0, np.zeros(6), vel, p, out)
+        return out
+
+    for v in (0.003, 0.006, 0.02, 0.2):
+        f = force(v)
+        want = -fd * (1 + (r - 1) * np.exp(-(v / vs) ** 2)) * np.tanh(v / vreg)
+        assert f[0] == pytest.approx(want, rel=1e-9)
+        assert f[5] == pytest.approx(0.5 * float(study_cfg["ship"]["beam_m"]) * f[0], rel=1e-12)
+        assert f[4] == pytest.approx(float(np.sum(z * w)) * f[0] / float(np.sum(w)), rel=1e-12)
+        assert np.allclose(force(-v), -f, rtol=0, atol=1e-9 * fd)
+    assert np.all(force(0.0) == 0.0)
+    assert abs(force(0.008)[0]) > 1.5 * fd and abs(force(0.2)[0]) == pytest.approx(fd, rel=1e-9)
+    cand = SG.LIBRARY["fender_stick_slip"]
+    d = DE.FENDER_STICK_SLIP_DEFAULTS
+    truth_ratio = STICK_SLIP_DEFAULTS["mu_static"] / STICK_SLIP_DEFAULTS["mu_dynamic"]
+    assert d["stiction_ratio"] != truth_ratio and d["stribeck_velocity_ms"] != STICK_SLIP_DEFAULTS["stribeck_velocity_ms"]
+    assert d["v_reg_ms"] != STICK_SLIP_DEFAULTS["v_reg_ms"]
+    assert {q.name for q in cand.shape} == {"stiction_ratio", "stribeck_velocity_ms"}
+    with pytest.raises(ValueError, match="stiction_ratio"):
+        DE._stick_slip_pack(ctx, {"stiction_ratio": 0.5})
+
+
+def test_calibrate_from_a_screen_reuses_its_evaluations(monkeypatch):
+    """calibrate(start=screen): the screen's strength evaluations are stage 1 (none is
+    rerun: the solver is called only for the shape search), and the shape search moves
+    from the screen's optimum towards the minimum of a known quadratic error surface
+    (J = (s − 2)² + (log10 v − log10 0.02)² + 1; the result is lower than the screen's)."""
+    import math
+    import types
+
+    from mooredsim.diagnosis import calibrate as C
+
+    calls = []
+
+    def fake_error_of(setup, measured, sigma, effects, sensor, **kw):
+        p = effects["eff"]
+        calls.append(dict(p))
+        return (p["s"] - 2.0) ** 2 + (math.log10(p["v"]) - math.log10(0.02)) ** 2 + 1.0, None
+
+    monkeypatch.setattr(C, "error_of", fake_error_of)
+    cand = SG.Candidate("c", "test", effect="eff", parameter="s", dose=1.0, off=0.0, bounds=(0.0, 5.0),
+                        shape=(SG.Parameter("v", (0.002, 0.05), 0.005),))
+    setup = types.SimpleNamespace(effects={}, sensor_cfg={})
+    screen = C.calibrate(setup, None, None, cand, amplitude=1.5, error_before=10.0, max_evals=4, max_evals_shape=0)
+    n_screen = len(calls)
+    assert n_screen == len(screen["evaluations"]) and all(c["v"] == 0.005 for c in calls)
+    calls.clear()
+    full = C.calibrate(setup, None, None, cand, error_before=10.0, max_evals_shape=10, start=screen)
+    assert len(calls) == len(full["evaluations"]) - n_screen <= 10
+    assert all(c["v"] != 0.005 or c["s"] != screen["value"] for c in calls)  # the screen's optimum is not rerun
+    assert full["error_strength_only"] == screen["error_after"]
+    assert full["error_after"] < screen["error_after"] - 0.1
+    with pytest.raises(SG.SignatureError, match="start is a calibration of"):
+        C.calibrate(setup, None, None, dataclasses.replace(cand, name="other"), error_before=10.0, start=screen)

@@ -10,8 +10,9 @@ two truth seeds each.  Where the ranking cannot separate its top candidates, the
 tie-break (step 5 of :mod:`mooredsim.diagnosis.rank`) calibrates them with the same
 seeds and budget as below and names the one that fits better beyond the noise.  For every hit the named effect is calibrated (3 seeds; 5 Brent
 evaluations of the strength, then 8 of the joint Nelder–Mead over the strength and the
-candidate's shape parameters); the stick–slip cases are calibrated with the
-fender-friction candidate (μ and v_reg) even when it is not named.  Writes
+candidate's shape parameters); the stick–slip cases are calibrated with their
+expected candidate, the stick–slip law ``fender_stick_slip`` (friction force, stiction
+ratio, Stribeck speed), even when it is not named.  Writes
 ``results/summary/diagnose_sweep.json`` and merges the headline numbers into
 ``results/summary/diagnose.json`` (key ``hidden_effect_sweep``).  The slow-drift
 detection limit is measured first (:func:`test_slow_drift_detection_limit`).
@@ -46,8 +47,8 @@ TRUTH_SEEDS = (7001, 7002)
 #: shape parameters (3 seeds)
 MAX_EVALS, MAX_EVALS_SHAPE = 5, 8
 #: scenarios calibrated with their expected candidate even when it is not named, to
-#: measure what the candidate's functional form can reproduce (stick–slip vs a smoothed
-#: Coulomb law with calibrated μ and v_reg)
+#: measure what the candidate's functional form can reproduce (the lumped stick–slip
+#: truth vs the library's per-fender Stribeck law)
 FORCED_CALIBRATION = ("stick_slip",)
 MODELS = {
     "A": ({"first_order_waves": {}},

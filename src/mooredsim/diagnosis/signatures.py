@@ -170,6 +170,10 @@ class Candidate:
 #: upper cut-off frequency (0.02–0.08 Hz), and the wind gusts' surface drag
 #: coefficient κ of Davenport's spectrum (0.001–0.02; DNV-RP-C205 §2.3.2 gives
 #: 0.001–0.005 over open sea, higher over a port's built-up shore).
+#: The stick–slip candidate ``fender_stick_slip`` (:mod:`mooredsim.diagnosis.effects`):
+#: strength the total dynamic friction force μ_d N at the fenders (dose 50 kN, ≈ μ_d
+#: 0.2 of a mean reaction of 250 kN; bounds 0–300 kN), shape the stiction ratio μ_s/μ_d
+#: (1–3; 1 is a Coulomb law without stiction) and the Stribeck speed (2 mm/s–5 cm/s).
 LIBRARY: dict[str, Candidate] = {c.name: c for c in (
     Candidate("slow_drift", "slowly varying wave drift (Newman)", "slow_drift", "strength", 1.0, 0.0, (0.0, 20.0)),
     Candidate("infragravity", "bound infragravity long waves (set-down)", "bound_long_waves", "strength",
@@ -179,6 +183,10 @@ LIBRARY: dict[str, Candidate] = {c.name: c for c in (
               shape=(Parameter("kappa", (0.001, 0.02), 0.003),)),
     Candidate("fender_friction", "Coulomb friction on the fender faces (smoothed)", "fender_coulomb_friction",
               "mu", 0.8, 0.3, (0.0, 1.5), signed=True, shape=(Parameter("v_reg_ms", (0.002, 0.05), 0.01),)),
+    Candidate("fender_stick_slip", "Stribeck friction with stiction at the fender faces (stick-slip)",
+              "fender_stick_slip", "dynamic_force_N", 5.0e4, 0.0, (0.0, 3.0e5),
+              shape=(Parameter("stiction_ratio", (1.0, 3.0), 1.5, log=False),
+                     Parameter("stribeck_velocity_ms", (0.002, 0.05), 0.01))),
     Candidate("fender_hysteresis", "fender unloading hysteresis", "fender_hysteresis", "fraction",
               0.2, 0.0, (0.0, 0.2)),
     Candidate("roll_damping", "quadratic roll damping (Ikeda), linear-equivalent fraction of critical",

@@ -1,8 +1,10 @@
 """Hidden-effect test campaigns: a synthetic truth with one effect the model lacks.
 
 A *scenario* is the model's effects plus one hidden effect (or none), with a functional
-form or parameters that differ from the candidate's own: stick–slip friction where the
-candidate is a smoothed Coulomb law, free long waves where the candidate is bound
+form or parameters that differ from the candidate's own: stick–slip friction lumped at
+one contact point (stiction ratio 2, Stribeck speed 5 mm/s, v_reg 1 mm/s) where the
+candidate ``fender_stick_slip`` spreads it over the five fenders (ratio 1.5, 1 cm/s,
+2 mm/s by default), free long waves where the candidate is bound
 long waves, an NPD (DNV-RP-C205) gust spectrum where the candidate uses Davenport's, Ikeda-type
 quadratic plus linear roll damping where the candidate varies the linear part, a
 softer line stiffness where the candidate's dose is stiffer, slow drift 8–16× Newman's
@@ -123,7 +125,10 @@ def scenarios(scale: float = 1.0) -> list[Scenario]:
                  {"free_long_waves": {"hm0_m": 0.08 * s, "tp_s": 80.0, "spread_deg": 20.0}}),
         Scenario("wind_npd_gusts", "wind_gusts",
                  {"wind": {"strength": 3.0 * s, "gusts": True, "spectrum": "npd"}}),
-        Scenario("stick_slip", "fender_friction",
+        # named by the library's stick–slip candidate fender_stick_slip (diagnosis 5:
+        # Stribeck law at each fender, shared by rated reaction, other defaults), not by
+        # the smoothed-Coulomb fender_friction, whose form cannot stick
+        Scenario("stick_slip", "fender_stick_slip",
                  {"stick_slip_friction": {"normal_force_N": 3.0e5 * s}}),
         Scenario("ikeda_roll_damping", "roll_damping",
                  {"quadratic_roll_damping": {"linear_fraction_critical": 0.15 * s, "b2_nondim": 0.05}}),
