@@ -171,3 +171,27 @@ def test_docs_user_effect_example_runs(db, tmp_path, monkeypatch):
     finally:
         registry._REGISTRY.pop("linear_yaw_damping", None)
         sys.modules.pop("my_effects_doc", None)
+
+
+def test_integrator_module_is_memoised_per_effect_objects(monkeypatch):
+    """The same effect objects give the same module without re-hashing the sources (the
+    memo), and an effect object with the same name but another force function — a
+    re-registered or reloaded user effect — gives another module (codegen.integrator_module)."""
+    import dataclasses
+    import inspect
+
+    from mooredsim.effects.current import current_force as other_force
+
+    roll = registry.get("quadratic_roll_damping")
+    first = codegen.integrator_module([roll])
+
+    def no_source(*a, **k):
+        raise AssertionError("sources re-hashed on a memoised call")
+
+    with monkeypatch.context() as m:
+        m.setattr(inspect, "getsource", no_source)
+        assert codegen.integrator_module([roll]) is first
+    renamed = dataclasses.replace(roll, force_func=other_force)
+    second = codegen.integrator_module([renamed])
+    assert second is not first
+    assert codegen.integrator_module([renamed]) is second

@@ -373,6 +373,7 @@ def _expand_stages(src: str) -> str:
 
 
 _loaded: dict[str, object] = {}
+_loaded_by_effects: dict[tuple, object] = {}
 
 
 def _cache_dir() -> Path:
@@ -416,6 +417,11 @@ def integrator_module(state_effects):
 
     refs = [_func_ref(e) for e in state_effects]
     names = tuple(e.name for e in state_effects)
+    # the same effect objects in the same order give the same module: skip re-hashing the
+    # sources (≈ 0.4 ms per run); a re-registered or reloaded effect is a new object
+    memo = (tuple(refs), names, tuple(e.force_func for e in state_effects))
+    if memo in _loaded_by_effects:
+        return _loaded_by_effects[memo]
     h = hashlib.sha256()
     h.update(_HEADER.encode())
     h.update(_TEMPLATE.encode())
@@ -429,6 +435,7 @@ def integrator_module(state_effects):
         h.update(_source_of(mod).encode())
     key = h.hexdigest()[:20]
     if key in _loaded:
+        _loaded_by_effects[memo] = _loaded[key]
         return _loaded[key]
     imports = "\n".join(f"from {mod} import {fn} as _e{i}" for i, (mod, fn) in enumerate(refs))
     calls = "\n".join(f"    _e{i}(t, x, v, p[off[{i}]:off[{i + 1}]], out)" for i in range(len(refs)))
@@ -448,4 +455,5 @@ def integrator_module(state_effects):
     sys.modules[modname] = module
     spec.loader.exec_module(module)
     _loaded[key] = module
+    _loaded_by_effects[memo] = module
     return module
