@@ -17,7 +17,8 @@ ratio, Stribeck speed), even when it is not named.  Writes
 ``results/summary/diagnose.json`` (key ``hidden_effect_sweep``).  The slow-drift
 detection limit is measured first (:func:`test_slow_drift_detection_limit`).
 
-Asserted: hit rate ≥ 80 % among the cases where an effect is named, no case names the
+Asserted: the true effect ranks first in ≥ 90 % of the cases with an effect (the
+ranking's first candidate, before the detection test and the tie-break), hit rate ≥ 80 % among the cases where an effect is named, no case names the
 wrong effect more than 10 % of the time, false alarms ≤ 1 of the no-effect cases, and
 the median error reduction of the calibrated hits ≥ 50 %.
 """
@@ -208,6 +209,7 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
     false_alarms = [c for c in cases if c["expected"] is None and c["verdict"] != R.NOTHING]
     reductions = [c["error_reduction"] for c in cases if "error_reduction" in c and c["verdict"] == c["expected"]]
     head = {k: v for k, v in summary.items() if k != "cases"}
+    assert summary["rank_first_rate"] >= 0.9, head
     assert summary["hit_rate_named"] >= 0.8, head
     assert len(false_alarms) <= 1, false_alarms
     assert reductions and np.median(reductions) >= 0.5, reductions
@@ -221,9 +223,21 @@ def _tie_break_row(tb: dict | None) -> dict | None:
             "z": {k: v["z"] for k, v in tb["comparisons"].items()}}
 
 
+def _family(label: str) -> str:
+    """The candidate of a signature label ``"<candidate>@<dose>"`` (or a bare name)."""
+    return label.split("@", 1)[0]
+
+
 def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
     """Hit rate, false alarms and error reductions over unique cases (a truth that does
-    not scale — no effect, gravity leakage — counts once per seed)."""
+    not scale — no effect, gravity leakage — counts once per seed).
+
+    Two rates: ``hit_rate_all``, the cases whose verdict names the true effect (the
+    detection test passed, and the ranking — or the tie-break — separated it from the
+    runner-up beyond the noise), and ``rank_first_rate``, the cases whose ranking puts
+    the true effect first (the issue's criterion), whatever the verdict's significance.
+    ``n_tie_breaks_unseparated_true_best`` counts the tie-breaks left undecided
+    (verdict "unexplained") in which the true effect has the lower calibrated error."""
     seen, uniq = set(), []
     for c in cases:
         scale_free = c["scenario"] in ("none", "gravity_leakage_noisy")
@@ -256,11 +270,24 @@ def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
         else:
             s["named_wrong"] += 1
     tie_broken = [c for c in cases if c.get("tie_break")]
+    # the ranking's first candidate (before the detection test and the tie-break): its
+    # label is "<candidate>@<dose>"
+    ranked_first = [c for c in with_effect if c.get("top") and _family(c["top"]["candidate"]) == c["expected"]]
+    # tie-breaks that could not separate the contenders beyond the noise, but where the
+    # expected candidate has the lower calibrated joint error
+    unseparated = [c for c in tie_broken if not c["tie_break"]["winner"] and c["expected"] is not None]
+    unseparated_true_best = [c for c in unseparated
+                             if _family(min(c["tie_break"]["joint_error"], key=c["tie_break"]["joint_error"].get))
+                             == c["expected"]]
     return {
         "n_cases": len(cases), "n_with_effect": len(with_effect), "n_named": len(named), "n_hits": len(hits),
         "n_tie_breaks": len(tie_broken),
         "n_named_by_tie_break": sum(bool(c["tie_break"]["winner"]) for c in tie_broken),
         "n_named_wrong": len(named) - len(hits),
+        "n_ranked_first": len(ranked_first),
+        "rank_first_rate": len(ranked_first) / max(len(with_effect), 1),
+        "n_tie_breaks_unseparated": len(unseparated),
+        "n_tie_breaks_unseparated_true_best": len(unseparated_true_best),
         "hit_rate_all": len(hits) / max(len(with_effect), 1),
         "hit_rate_named": len(hits) / max(len(named), 1),
         "false_alarm_rate": len(false_alarms) / max(len(none_cases), 1),
@@ -295,3 +322,32 @@ def write_summary(summary: dict) -> None:
     current["hidden_effect_sweep"] = head
     write_json(current, p)
     write_json(head, REPO / "results" / "diagnosis_history" / "hidden_effect_sweep.json")
+
+
+def test_summarise_counts_rank_first_and_verdicts_separately():
+    """``summarise`` on hand-made case rows (no simulation): the verdict hit rate counts
+    only verdicts equal to the truth; the rank-first rate counts rows whose ranking's
+    first label (``"<candidate>@<dose>"``) is the truth even when the verdict is
+    "nothing detectable" or "unexplained"; a wrong first candidate counts in neither; a
+    tie-break left undecided counts as true-best only when the truth has the lower
+    calibrated error; no-effect rows enter the false-alarm rate only."""
+    def row(scenario, expected, verdict, top, seed, tie_break=None):
+        return {"model": "A", "scenario": scenario, "scale": 1.0, "seed": seed, "expected": expected,
+                "verdict": verdict, "top": {"candidate": top, "explained": 0.5, "z": 9.0}, "tie_break": tie_break}
+
+    undecided = {"winner": None, "joint_error": {"wind_gusts@3": 1.1, "pretension@0.5": 1.7}, "threshold": 2.5,
+                 "z": {"pretension@0.5": 1.2}}
+    undecided_wrong = {"winner": None, "joint_error": {"wind_gusts@3": 2.0, "pretension@0.5": 1.7},
+                       "threshold": 2.5, "z": {"pretension@0.5": 0.4}}
+    cases = [row("slow_drift_strong", "slow_drift", "slow_drift", "slow_drift@9", 1),
+             row("slow_drift_strong", "slow_drift", R.NOTHING, "slow_drift@3", 2),
+             row("wind_npd_gusts", "wind_gusts", R.UNEXPLAINED, "wind_gusts@3", 1, undecided),
+             row("wind_npd_gusts", "wind_gusts", R.UNEXPLAINED, "wind_gusts@1", 2, undecided_wrong),
+             row("soft_lines", "mooring_stiffness", "sea_level", "sea_level@1.5", 1),
+             row("none", None, R.NOTHING, "slow_drift@1", 1),
+             row("none", None, "slow_drift", "slow_drift@1", 2)]
+    s = summarise(cases)
+    assert (s["n_with_effect"], s["n_hits"], s["n_named"], s["n_named_wrong"]) == (5, 1, 2, 1)
+    assert s["n_ranked_first"] == 4 and s["rank_first_rate"] == 4 / 5
+    assert (s["n_tie_breaks_unseparated"], s["n_tie_breaks_unseparated_true_best"]) == (2, 1)
+    assert (s["n_no_effect"], s["n_false_alarms"]) == (2, 1)
