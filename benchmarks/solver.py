@@ -19,7 +19,9 @@ wall time mostly measures the other jobs), plus ``wall_ms_per_run`` for referenc
                           (hour, seed); ``ms_per_run_unbatched`` the same systems one by one
                           through ``run_system`` (same process, alternating rounds, the
                           order swapped every round);
-``ms_kernel``             the same, integrator call only (``ms_kernel_rk4`` for RK4);
+``ms_kernel``             the same, integrator call only (``ms_kernel_rk4`` for RK4), the
+                          sensor acceleration of the recorded rows included (the kernel
+                          computes it at each recorded step);
 ``ms_kernel_no_memory``   integrator without radiation memory (lines + fenders + scheme);
 ``ms_kernel_lines_only``  integrator without memory and fenders (the differences give the
                           cost of the memory and of the fenders; ``parts_completed=1``
@@ -219,11 +221,12 @@ def _kernel_ms(mod, forcing, system, x_eq, repeat, memory=True, fenders=True, in
     for _ in range(repeat):
         sa = system_arrays(system)
         nf = sa["f_pos"][jf].shape[0]
-        outs = [np.zeros((n + 1, 6)) for _ in range(3)] + [np.zeros((n + 1, sa["n_lines"])), np.zeros((n + 1, nf))]
+        outs = [np.zeros((n + 1, 6)) for _ in range(2)] + [None, np.zeros((n + 1, sa["n_lines"])), np.zeros((n + 1, nf))]
+        k0 = int(round(forcing.ramp_s / forcing.dt))
         t0 = time.process_time()
         status = integrate(mod, forcing.model, F, sa, x_eq, np.zeros(6), forcing.eff_p, forcing.eff_off, 50.0, 0.5,
-                           *outs, np.full(sa["n_lines"], np.nan), integrator=integrator,
-                           rad_mode=None if memory else 2, fenders=jf)
+                           *outs, np.full(sa["n_lines"], np.nan), out_acc=np.zeros((n + 1 - k0, 3)), k_sensor=k0,
+                           integrator=integrator, rad_mode=None if memory else 2, fenders=jf)
         kt.append(time.process_time() - t0)
     return 1e3 * statistics.median(kt), status
 

@@ -170,27 +170,24 @@ def test_two_pass_sensor_acceleration_equals_present_kernel_bit_for_bit():
 
 
 def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
-    """``run.output_block`` (the five returned output arrays of a run as views of one
-    float64 block, so that a 3-h run's ≈ 13 MB are one allocation above numpy's 4 MiB
-    huge-page threshold; the CoG acceleration separate): each array has its shape, is
-    C-contiguous (the kernel's array type) and float64; the five views tile the block
-    without overlap (each filled with its own value, every other keeps its values; their
-    total size equals the block's), the acceleration is not in it; ``fill_nan`` gives NaN
-    everywhere.  A run's Dataset variables share that one base block, and the
-    record equals the one computed with separately allocated outputs exactly (tolerance
-    0: the kernel writes the same numbers whatever the memory)."""
+    """``run.output_block`` (the five output arrays of a run as views of one float64
+    block, so that a 3-h run's ≈ 13 MB are one allocation above numpy's 4 MiB huge-page
+    threshold): each array has its shape, is C-contiguous (the kernel's array type) and
+    float64; the five views tile the block without overlap (each filled with its own
+    value, every other keeps its values; their total size equals the block's);
+    ``fill_nan`` gives NaN everywhere.  A run's Dataset variables share that one base
+    block, and the record equals the one computed with separately allocated outputs
+    exactly (tolerance 0: the kernel writes the same numbers whatever the memory)."""
     from mooredsim.solver.run import output_block, prepare_model, make_forcing, run_system
     from mooredsim.solver.radiation import closed_form_database
 
     rows, nl, nf, ns = 57, 9, 5, 41
     views = output_block(rows, nl, nf, ns)
-    shapes = [(rows, 6), (rows, 6), (rows, 6), (rows, nl), (rows, nf), (ns, 3)]
+    shapes = [(rows, 6), (rows, 6), (rows, nl), (rows, nf), (ns, 3)]
     assert [v.shape for v in views] == shapes
     assert all(v.flags.c_contiguous and v.dtype == np.float64 for v in views)
     base = views[0].base
-    kept = [v for k, v in enumerate(views) if k != 2]
-    assert all(v.base is base for v in kept) and base.size == sum(r * w for k, (r, w) in enumerate(shapes) if k != 2)
-    assert not np.shares_memory(views[2], base)
+    assert all(v.base is base for v in views) and base.size == sum(r * w for r, w in shapes)
     for k, v in enumerate(views):
         v[...] = float(k)
     for k, v in enumerate(views):
@@ -214,7 +211,7 @@ def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
 
     def separate(rows_, nl_, nf_, ns_, *, fill_nan=False):
         mk = (lambda s: np.full(s, np.nan)) if fill_nan else np.empty
-        return mk((rows_, 6)), mk((rows_, 6)), mk((rows_, 6)), mk((rows_, nl_)), mk((rows_, nf_)), mk((ns_, 3))
+        return mk((rows_, 6)), mk((rows_, 6)), mk((rows_, nl_)), mk((rows_, nf_)), mk((ns_, 3))
 
     orig = run_mod.output_block
     run_mod.output_block = separate
@@ -224,3 +221,53 @@ def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
         run_mod.output_block = orig
     assert not ds.attrs["failed"]
     xr.testing.assert_identical(ds, ds_sep)
+
+
+def test_kernel_sensor_acceleration_equals_separate_pass_bit_for_bit():
+    """Property: the sensor acceleration that the generated integrators compute at each
+    recorded step (``out_acc``, rows from ``k_sensor`` on) equals exactly (tolerance 0)
+    the separate pass ``run.sensor_acceleration`` over the recorded position, velocity
+    and CoG acceleration of the same run (the reference, itself bit-identical to
+    ``kernel.sensor_acceleration_body``), for both integrators, a sensor 60 m aft, 11 m
+    to port and 14 m up; and ``run_system``'s ``acceleration_sensor`` is that array, NaN
+    after the last step of a run that diverges (offset limit 0.05 m)."""
+    from mooredsim.solver import codegen
+    from mooredsim.solver.radiation import closed_form_database
+    from mooredsim.solver.run import (integrate, make_forcing, prepare_model, run_system, sensor_acceleration,
+                                      solve_equilibrium, system_arrays)
+
+    db = closed_form_database(coupling=0.2)
+    s_B = np.array([-60.0, 11.0, 14.0])
+    for integrator in ("verlet", "rk4"):
+        model = prepare_model(db, 0.2, "state_space", integrator=integrator)
+        t = np.arange(2 * int(round((60.0 + 20.0) / 0.2)) + 1) * 0.1
+        F = np.zeros((t.size, 6))
+        F[:, 1] = 2.0e5 * np.sin(2 * np.pi * t / 9.0)
+        F[:, 3] = 3.0e6 * np.sin(2 * np.pi * t / 13.0)
+        F[:, 5] = 1.0e6 * np.cos(2 * np.pi * t / 11.0)
+        forcing = make_forcing(model, F, ramp_s=20.0, duration_s=60.0)
+        system = ship_system(hysteresis=0.1, mu=0.2)
+        mod = codegen.integrator_module([])
+        sa = system_arrays(system)
+        f_mean, F_ramped = forcing._shared()
+        x_eq, _, _ = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, forcing.eff_p, forcing.eff_off)
+        n, k0 = forcing.n_steps, int(round(forcing.ramp_s / forcing.dt))
+        out_x, out_v, out_a = (np.full((n + 1, 6), np.nan) for _ in range(3))
+        out_T, out_R = np.zeros((n + 1, sa["n_lines"])), np.zeros((n + 1, sa["n_fenders"]))
+        acc = np.full((n + 1 - k0, 3), np.nan)
+        status, last = integrate(mod, model, F_ramped, sa, x_eq, np.zeros(6), forcing.eff_p, forcing.eff_off,
+                                 50.0, 0.5, out_x, out_v, out_a, out_T, out_R, np.full(sa["n_lines"], np.nan),
+                                 out_acc=acc, sensor_B=s_B, k_sensor=k0)
+        assert (status, last) == (0, n), integrator
+        ref = sensor_acceleration(out_x[k0:], out_v[k0:], out_a[k0:], s_B)
+        np.testing.assert_array_equal(acc, ref)
+        assert np.abs(out_x[k0:, 3:]).max() > 1e-3  # the rotational terms are exercised
+        ds = run_system(forcing, system, sensor_B=s_B)
+        np.testing.assert_array_equal(ds.acceleration_sensor.values, acc)
+        bad = run_system(forcing, system, sensor_B=s_B, max_offset_m=0.05)
+        assert bad.attrs["failed"] and "diverged" in bad.attrs["failure_reason"], bad.attrs
+        a_bad = bad.acceleration_sensor.values
+        ok = np.isfinite(bad.motion.values).all(axis=1)
+        assert 0 < ok.sum() < ok.size
+        np.testing.assert_array_equal(np.isfinite(a_bad).all(axis=1), ok)
+        np.testing.assert_array_equal(a_bad[ok], acc[ok])

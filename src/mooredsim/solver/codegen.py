@@ -45,7 +45,7 @@ import numpy as np
 from mooredsim.solver.kernel import (hydrostatic_force, is_block_pattern, matvec_blocks, matvec_dense,
                                      memory_feedthrough_blocks, mechanical_force, mechanical_force_pre, memory_convolution, memory_dense_step,
                                      memory_feedthrough, memory_history, memory_modal, memory_modes_step,
-                                     memory_state_space, pack_modes)
+                                     memory_state_space, pack_modes, sensor_point_acceleration)
 from mooredsim.mooring.lines import curve_slopes, line_tables
 {imports}
 
@@ -72,17 +72,20 @@ def total_force(t, x, v, F_exc, row, Chs, x_ref, fair_B, boll_E, L0, l_strain, l
 def total_force_pre(t, x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                     broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
                     tens, reac, f, l_work):
-    # adds to f, which holds F_exc - C (x - x_ref) (hydrostatic_force, called before)
-    mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
-                         broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f, l_work)
+    # adds to f, which holds F_exc - C (x - x_ref) (hydrostatic_force, called before);
+    # returns the angles' sines and cosines (the sensor acceleration of a recorded step)
+    sc = mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
+                              broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, tens, reac, f,
+                              l_work)
     effects_force(t, x, v, eff_p, eff_off, f)
+    return sc
 
 
 def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
               md_f, md_io, mr_f, mr_io, md_D, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, n_z,
               fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
               f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
-              max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time):
+              max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, out_acc, sensor_B, k_sensor):
     """Allocate the work arrays and run :func:`_integrate_core` (see there)."""
     nl = fair_B.shape[0]
     work = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(nl), np.zeros(f_pos.shape[0]), np.zeros(6), np.zeros(6),
@@ -96,7 +99,7 @@ def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
                            md_f, md_io, mr_f, mr_io, md_D, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, n_z,
                            fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                            f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
-                           max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time,
+                           max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, out_acc, sensor_B, k_sensor,
                            l_inv, l_sq, l_slope, f_slope, blocks, *work)
 
 
@@ -108,14 +111,19 @@ def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                     md_f, md_io, mr_f, mr_io, md_D, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, n_z,
                     fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                     f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
-                    max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, l_inv, l_sq, l_slope,
-                    f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, xs, vs, zs, a_s, kv, ka, kdz, hist, l_work):
+                    max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, out_acc, sensor_B, k_sensor,
+                    l_inv, l_sq, l_slope, f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, xs, vs, zs, a_s, kv, ka, kdz, hist, l_work):
     """Classic RK4 at fixed step dt; returns (status, last recorded step).
 
     Stages s = 0..3 at t, t + dt/2, t + dt/2, t + dt (excitation rows 2n, 2n+1, 2n+1,
     2n+2 of the dt/2 grid).  After stage 0 (the accepted state at t_n) the outputs are
     recorded and lines whose tension reached their MBL are removed (stage 0 is then
-    re-evaluated without them).  status 0 ok, 1 diverged (offset beyond
+    re-evaluated without them); at each recorded step n the CoG acceleration goes to
+    ``out_a[n]`` when ``out_a`` has rows (else nothing: a (0, 6) array), and the sensor
+    acceleration of the body point ``sensor_B`` (m from the CoG) to
+    ``out_acc[n − k_sensor]`` when that row exists
+    (:func:`mooredsim.solver.kernel.sensor_point_acceleration`, the numbers of the
+    separate pass ``sensor_acceleration_body`` on the recorded rows).  status 0 ok, 1 diverged (offset beyond
     max_trans/max_rot), 2 non-finite state, 3 all lines broken.
     """
     nl = fair_B.shape[0]
@@ -157,8 +165,15 @@ def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                         newly = True
                 if newly:
                     continue
-                for i in range(6):
-                    out_a[n, i] = a_s[i]
+                if out_a.shape[0] > 0:
+                    for i in range(6):
+                        out_a[n, i] = a_s[i]
+                row = n - k_sensor
+                if row >= 0 and row < out_acc.shape[0]:
+                    # q_sc: the sines and cosines of x's angles from stage 0's force
+                    sensor_point_acceleration(q_sc[0], q_sc[1], q_sc[2], q_sc[3], q_sc[4], q_sc[5], v[3], v[4], v[5],
+                                              a_s[0], a_s[1], a_s[2], a_s[3], a_s[4], a_s[5],
+                                              sensor_B[0], sensor_B[1], sensor_B[2], out_acc, row)
                 for i in range(nl):
                     out_T[n, i] = tens[i]
                 for i in range(reac.shape[0]):
@@ -200,7 +215,7 @@ def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, 
                      dn_rad, dn_infl, dn_off, n_z,
                      fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                      f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
-                     max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time):
+                     max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, out_acc, sensor_B, k_sensor):
     """Allocate the work arrays and run :func:`_verlet_core` (see there)."""
     nl = fair_B.shape[0]
     work = (np.zeros((3, 3)), np.zeros((3, 3)), np.zeros(nl), np.zeros(f_pos.shape[0]), np.zeros(6), np.zeros(6),
@@ -215,7 +230,7 @@ def integrate_verlet(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, 
                         dn_rad, dn_infl, dn_off,
                         fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                         f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
-                        max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time,
+                        max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, out_acc, sensor_B, k_sensor,
                         l_inv, l_sq, l_slope, f_slope, blocks, *work)
 
 
@@ -225,8 +240,8 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                  dn_rad, dn_infl, dn_off,
                  fair_B, boll_E, L0, l_strain, l_tension, mbl, broken,
                  f_pos, half_beam, f_defl, f_reac, f_h, f_mu, v_reg, eff_p, eff_off,
-                 max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, l_inv, l_sq, l_slope,
-                 f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, vs, a_s, a_prev, muz, zt, hist, l_work):
+                 max_trans, max_rot, out_x, out_v, out_a, out_T, out_R, broken_time, out_acc, sensor_B, k_sensor,
+                 l_inv, l_sq, l_slope, f_slope, blocks, R, Tm, tens, reac, f, mu, x, v, z, vs, a_s, a_prev, muz, zt, hist, l_work):
     """Velocity Verlet at fixed step dt with a predicted velocity for the
     velocity-dependent forces; one force evaluation per step; returns (status, last
     recorded step).
@@ -240,7 +255,9 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
     the predicted velocity through the feed-through vm_H); the excitation at t_n (row
     2n of the dt/2 grid).  At each accepted step the force is evaluated, the outputs recorded and lines
     whose tension reached their MBL removed (the force is then re-evaluated without
-    them).  status 0 ok, 1 diverged, 2 non-finite state, 3 all lines broken.
+    them); the CoG acceleration ``out_a[n]`` and the sensor acceleration
+    ``out_acc[n − k_sensor]`` as in :func:`_integrate_core`.  status 0 ok, 1 diverged,
+    2 non-finite state, 3 all lines broken.
     """
     nl = fair_B.shape[0]
     hdt = 0.5 * dt
@@ -279,7 +296,15 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                 v[i] = v[i] + hdt * (a_prev[i] + a_s[i])
         for i in range(6):
             out_v[n, i] = v[i]
-            out_a[n, i] = a_s[i]
+        if out_a.shape[0] > 0:
+            for i in range(6):
+                out_a[n, i] = a_s[i]
+        row = n - k_sensor
+        if row >= 0 and row < out_acc.shape[0]:
+            # q_sc: the sines and cosines of x's angles from the step's force
+            sensor_point_acceleration(q_sc[0], q_sc[1], q_sc[2], q_sc[3], q_sc[4], q_sc[5], v[3], v[4], v[5],
+                                      a_s[0], a_s[1], a_s[2], a_s[3], a_s[4], a_s[5],
+                                      sensor_B[0], sensor_B[1], sensor_B[2], out_acc, row)
         for i in range(nl):
             out_T[n, i] = tens[i]
         for i in range(reac.shape[0]):
@@ -326,7 +351,7 @@ else:
 # The force of one verlet step, expanded in place: acceleration into {a}.
 _FORCE = """\
 hydrostatic_force(F_exc, 2 * n, Chs, {x}, x_ref, blocks, f)
-total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
+q_sc = total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                 broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
                 tens, reac, f, l_work)
 if rad_mode == 0:
@@ -345,7 +370,7 @@ elif rad_mode == 1:
 # state derivative into {dz}.
 _STAGE = """\
 hydrostatic_force(F_exc, 2 * n + {c}, Chs, {x}, x_ref, blocks, f)
-total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
+q_sc = total_force_pre({t}, {x}, {v}, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                 broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
             tens, reac, f, l_work)
 if rad_mode == 0:

@@ -54,6 +54,15 @@ def sincos(x):
 
 
 @numba.njit(cache=True, inline="always")
+def rotation_from_sincos(sf, cf, st, ct, sp, cp):
+    """:func:`rotation_scalars` from the sines and cosines of roll (``sf``, ``cf``),
+    pitch (``st``, ``ct``) and yaw (``sp``, ``cp``)."""
+    return (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
+            sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
+            -st, ct * sf, ct * cf, sp, cp)
+
+
+@numba.njit(cache=True, inline="always")
 def rotation_scalars(phi, theta, psi):
     """``R = Rz(ψ)Ry(θ)Rx(φ)`` (body→earth) as the tuple ``(R00, R01, R02, R10, R11,
     R12, R20, R21, R22, sin ψ, cos ψ)``; angles in rad.
@@ -62,14 +71,12 @@ def rotation_scalars(phi, theta, psi):
     ``Rz ŷ``, ``ẑ``) follows from these: its first column is R's first column, its
     second ``(−sin ψ, cos ψ, 0)``, its third ``ẑ`` (:func:`rotation_matrices`).  The
     generated kernel keeps them as local scalars (registers) rather than in work arrays.
-    One :func:`sincos` per angle.
+    One :func:`sincos` per angle (:func:`rotation_from_sincos`).
     """
     sf, cf = sincos(phi)
     st, ct = sincos(theta)
     sp, cp = sincos(psi)
-    return (cp * ct, cp * st * sf - sp * cf, cp * st * cf + sp * sf,
-            sp * ct, sp * st * sf + cp * cf, sp * st * cf - cp * sf,
-            -st, ct * sf, ct * cf, sp, cp)
+    return rotation_from_sincos(sf, cf, st, ct, sp, cp)
 
 
 @numba.njit(cache=True, inline="always")
@@ -200,6 +207,10 @@ def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension,
     or Euler-rate matrix goes through memory; the products are those of the array form
     (``Tm``'s zero and unit entries multiplied as there), bit-identical.
 
+    Returns the sines and cosines of the angles ``(sin φ, cos φ, sin θ, cos θ, sin ψ,
+    cos ψ)`` (:func:`sincos`), which the integrators reuse for the sensor acceleration
+    of the recorded step (:func:`sensor_point_acceleration`).
+
     The excitation and the stiffness are not arguments here: CPython compiles a call
     with more than 30 positional arguments as ``f(*args)`` (its stack-use guideline),
     which numba cannot inline ("Calling a closure with *args is unsupported"); the
@@ -208,7 +219,10 @@ def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension,
     x0 = x[0]
     y0 = x[1]
     z0 = x[2]
-    R00, R01, R02, R10, R11, R12, R20, R21, R22, sp, cp = rotation_scalars(x[3], x[4], x[5])
+    sf, cf = sincos(x[3])
+    st, ct = sincos(x[4])
+    sp, cp = sincos(x[5])
+    R00, R01, R02, R10, R11, R12, R20, R21, R22, sp, cp = rotation_from_sincos(sf, cf, st, ct, sp, cp)
     lx, ly, lz, lmx, lmy, lmz = lines_sum_scalar(x0, y0, z0, R00, R01, R02, R10, R11, R12, R20, R21, R22,
                                                  fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
                                                  broken, tens, l_work)
@@ -225,6 +239,7 @@ def mechanical_force_pre(x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension,
                                                    f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg,
                                                    reac)
     add_generalised_scalar(R00, R10, R20, sp, cp, lx + fx, ly + fy, lz + fz, lmx + fmx, lmy + fmy, lmz + fmz, f)
+    return sf, cf, st, ct, sp, cp
 
 
 @numba.njit(cache=True, inline="always")
@@ -471,13 +486,13 @@ def memory_feedthrough_blocks(v, H, muz, mu):
 
 
 @numba.njit(cache=True, inline="always")
-def sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out):
-    """Row ``n`` of :func:`sensor_acceleration_body` from the sines and cosines of its
-    roll (``sf``, ``cf``), pitch (``st``, ``ct``) and yaw (``sp``, ``cp``): ``out[n]``
-    (m/s², body axes) for the body point ``(sx, sy, sz)`` (m from the CoG)."""
-    fd = v[n, 3]
-    td = v[n, 4]
-    pd = v[n, 5]
+def sensor_point_acceleration(sf, cf, st, ct, sp, cp, fd, td, pd, a0, a1, a2, a3, a4, a5, sx, sy, sz, out, row):
+    """``out[row]`` (m/s², body axes): the acceleration ``Rᵀ(a_G + α × r + ω × (ω × r))``
+    of the body point ``(sx, sy, sz)`` (m from the CoG) from the sines and cosines of roll
+    (``sf``, ``cf``), pitch (``st``, ``ct``) and yaw (``sp``, ``cp``), the Euler-angle rates
+    ``fd, td, pd`` (rad/s) and the CoG accelerations ``a0..a5`` (m/s², rad/s²) as scalars;
+    the generated integrators call it at every recorded step
+    (:func:`sensor_acceleration_body` for the formulas)."""
     R00 = cp * ct
     R01 = cp * st * sf - sp * cf
     R02 = cp * st * cf + sp * sf
@@ -502,21 +517,31 @@ def sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out):
     d1z = td * (-ct)
     d2x = pd * (-cp)
     d2y = pd * (-sp)
-    alx = c1x * a[n, 3] + c2x * a[n, 4] + d1x * fd + d2x * td
-    aly = c1y * a[n, 3] + c2y * a[n, 4] + d1y * fd + d2y * td
-    alz = c1z * a[n, 3] + a[n, 5] + d1z * fd
+    alx = c1x * a3 + c2x * a4 + d1x * fd + d2x * td
+    aly = c1y * a3 + c2y * a4 + d1y * fd + d2y * td
+    alz = c1z * a3 + a5 + d1z * fd
     rx = R00 * sx + R01 * sy + R02 * sz
     ry = R10 * sx + R11 * sy + R12 * sz
     rz = R20 * sx + R21 * sy + R22 * sz
     wrx = omy * rz - omz * ry
     wry = omz * rx - omx * rz
     wrz = omx * ry - omy * rx
-    apx = a[n, 0] + (aly * rz - alz * ry) + (omy * wrz - omz * wry)
-    apy = a[n, 1] + (alz * rx - alx * rz) + (omz * wrx - omx * wrz)
-    apz = a[n, 2] + (alx * ry - aly * rx) + (omx * wry - omy * wrx)
-    out[n, 0] = R00 * apx + R10 * apy + R20 * apz
-    out[n, 1] = R01 * apx + R11 * apy + R21 * apz
-    out[n, 2] = R02 * apx + R12 * apy + R22 * apz
+    apx = a0 + (aly * rz - alz * ry) + (omy * wrz - omz * wry)
+    apy = a1 + (alz * rx - alx * rz) + (omz * wrx - omx * wrz)
+    apz = a2 + (alx * ry - aly * rx) + (omx * wry - omy * wrx)
+    out[row, 0] = R00 * apx + R10 * apy + R20 * apz
+    out[row, 1] = R01 * apx + R11 * apy + R21 * apz
+    out[row, 2] = R02 * apx + R12 * apy + R22 * apz
+
+
+@numba.njit(cache=True, inline="always")
+def sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out):
+    """Row ``n`` of :func:`sensor_acceleration_body` from the sines and cosines of its
+    roll (``sf``, ``cf``), pitch (``st``, ``ct``) and yaw (``sp``, ``cp``): ``out[n]``
+    (m/s², body axes) for the body point ``(sx, sy, sz)`` (m from the CoG);
+    :func:`sensor_point_acceleration` on row ``n`` of ``v`` and ``a``."""
+    sensor_point_acceleration(sf, cf, st, ct, sp, cp, v[n, 3], v[n, 4], v[n, 5],
+                              a[n, 0], a[n, 1], a[n, 2], a[n, 3], a[n, 4], a[n, 5], sx, sy, sz, out, n)
 
 
 @numba.njit(cache=True)

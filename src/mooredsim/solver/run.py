@@ -261,12 +261,12 @@ def sensor_acceleration_rows(x, v, a, sensor_B, out):
 
 
 def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, fill_nan: bool = False):
-    """The output arrays of one run: ``(x, v, a)`` (rows, 6), tensions (rows, n_lines),
+    """The output arrays of one run: ``(x, v)`` (rows, 6), tensions (rows, n_lines),
     reactions (rows, n_fenders) and the sensor acceleration (sensor_rows, 3), all
-    C-contiguous float64; uninitialised (the integrator writes every row), or NaN with
-    ``fill_nan``.  The five that the run's Dataset returns are views of **one** block;
-    the CoG acceleration ``a`` (used only for the sensor acceleration) is separate, so it
-    is freed with the run and a kept Dataset holds no more memory than before.
+    C-contiguous float64 views of **one** block; uninitialised (the integrator writes
+    every row up to its last recorded step), or NaN with ``fill_nan``.  The integrator
+    computes the sensor acceleration at each recorded step, so no CoG acceleration
+    history is kept.
 
     Why one block: a 3-h run's returned outputs are ≈ 13 MB of fresh memory whenever the
     previous runs' Datasets are still alive (``simulate_batch`` returns them all; a caller
@@ -284,8 +284,11 @@ def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, f
     for r, w in widths:
         out.append(block[o:o + r * w].reshape(r, w))
         o += r * w
-    a = np.full((rows, 6), np.nan) if fill_nan else np.empty((rows, 6))
-    return out[0], out[1], a, out[2], out[3], out[4]
+    return tuple(out)
+
+
+#: ``out_a`` of a run that records no CoG acceleration history (the kernel skips it)
+_NO_ROWS_6 = np.zeros((0, 6))
 
 
 def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
@@ -310,19 +313,24 @@ def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
 
 
 def integrate(mod, model: Model, F_exc, sa, x0, v0, eff_p, eff_off, max_trans, max_rot,
-              out_x, out_v, out_a, out_T, out_R, broken_time, *, integrator: str | None = None,
-              rad_mode: int | None = None, fenders=slice(None)):
+              out_x, out_v, out_a, out_T, out_R, broken_time, *, out_acc=None, sensor_B=(0.0, 0.0, 0.0),
+              k_sensor: int = 0, integrator: str | None = None, rad_mode: int | None = None, fenders=slice(None)):
     """Call the generated integrator of ``mod`` for ``model.integrator`` (or
     ``integrator``): ``F_exc`` ramped excitation on the dt/2 grid, ``sa`` from
-    :func:`system_arrays`, outputs filled in place.  ``rad_mode`` overrides the radiation
-    mode (2: no memory) and ``fenders`` selects fenders (benchmark parts).
-    Returns ``(status, last recorded step)``."""
+    :func:`system_arrays`, outputs filled in place: ``out_a`` the CoG acceleration (pass
+    ``None`` or a (0, 6) array to skip it), ``out_acc`` (rows, 3) the acceleration of the
+    body point ``sensor_B`` (m from the CoG, body axes) from recorded step ``k_sensor``
+    on (``None``: none).  ``rad_mode`` overrides the radiation mode (2: no memory) and
+    ``fenders`` selects fenders (benchmark parts).  Returns ``(status, last recorded step)``."""
     rad = model.radiation
     mode = rad.mode if rad_mode is None else int(rad_mode)
     fa = [np.ascontiguousarray(sa[k][fenders]) for k in ("f_pos", "f_defl", "f_reac", "f_h", "f_mu")]
+    out_a = _NO_ROWS_6 if out_a is None else out_a
+    out_acc = np.zeros((0, 3)) if out_acc is None else out_acc
     common_sys = (sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"], sa["l_tension"], sa["mbl"], sa["broken"],
                   fa[0], sa["half_beam"], fa[1], fa[2], fa[3], fa[4], sa["v_reg"], eff_p, eff_off,
-                  float(max_trans), float(max_rot), out_x, out_v, out_a, out_T, out_R, broken_time)
+                  float(max_trans), float(max_rot), out_x, out_v, out_a, out_T, out_R, broken_time,
+                  out_acc, np.ascontiguousarray(sensor_B, dtype=float).reshape(3), int(k_sensor))
     n = out_x.shape[0] - 1
     which = model.integrator if integrator is None else integrator
     nz = (rad.nz_verlet if which == "verlet" else rad.nz_kernel) if mode == 0 else 0
@@ -420,20 +428,21 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
     # the integrator writes every row up to the last recorded step; rows after a
     # failure are set to NaN below
     k0 = int(round(forcing.ramp_s / dt))
-    out_x, out_v, out_a, out_T, out_R, out_acc = output_block(n + 1, nl, nf, n + 1 - k0, fill_nan=failed)
+    out_x, out_v, out_T, out_R, acc = output_block(n + 1, nl, nf, n + 1 - k0, fill_nan=failed)
     broken_time = np.full(nl, np.nan)
     if not failed:
         x0 = x_eq.copy()
         if initial_offset is not None:
             x0 = x0 + np.asarray(initial_offset, float)
+        # the sensor acceleration of the recorded rows k ≥ k0 is computed by the kernel
         status, last = integrate(mod, m, F_ramped, sa, x0, np.zeros(6), forcing.eff_p, forcing.eff_off,
-                                 float(max_offset_m), float(max_angle_rad), out_x, out_v, out_a, out_T, out_R,
-                                 broken_time)
+                                 float(max_offset_m), float(max_angle_rad), out_x, out_v, None, out_T, out_R,
+                                 broken_time, out_acc=acc, sensor_B=sensor_B, k_sensor=k0)
         if status != 0:
             failed, reason = True, f"{STATUS[int(status)]} at t = {last * dt - forcing.ramp_s:.1f} s"
-            for arr in (out_x, out_v, out_a, out_T, out_R):
+            for arr in (out_x, out_v, out_T, out_R):
                 arr[last + 1:] = np.nan
-    acc = sensor_acceleration(out_x[k0:], out_v[k0:], out_a[k0:], sensor_B, out=out_acc)
+            acc[max(0, last + 1 - k0):] = np.nan
     attrs = {"failed": bool(failed), "failure_reason": reason, "dt_s": dt, "ramp_s": forcing.ramp_s,
              "radiation": {0: "state_space", 1: "convolution", 2: "none"}[rad.mode],
              "integrator": m.integrator,
