@@ -1,6 +1,11 @@
 """Snakemake adapter: one berthing hour's excitation, every seed (rule catalog_forcing)."""
 
-from mooredsim.catalog.forcing import write_excitation
+import sys
+
+sys.modules.setdefault("dask", None)  # no dask in this job process (see mooredsim.catalog.jobs.end_job_process)
+
+from mooredsim.catalog.forcing import write_excitation  # noqa: E402
+from mooredsim.catalog.jobs import end_job_process  # noqa: E402
 
 write_excitation(
     snakemake.params.physics,
@@ -10,3 +15,4 @@ write_excitation(
     version=snakemake.params.version,
     log_path=snakemake.log[0],
 )
+end_job_process()  # the file is in place: skip the interpreter's shutdown

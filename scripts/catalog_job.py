@@ -1,6 +1,10 @@
 """Snakemake adapter: one catalog job (rule catalog_job) → one zarr store of summaries."""
 
-from mooredsim.catalog.jobs import run_chunk_to_store
+import sys
+
+sys.modules.setdefault("dask", None)  # no dask in this job process (see mooredsim.catalog.jobs.end_job_process)
+
+from mooredsim.catalog.jobs import end_job_process, run_chunk_to_store  # noqa: E402
 
 run_chunk_to_store(
     snakemake.params.physics,
@@ -14,3 +18,4 @@ run_chunk_to_store(
     forcing_index=snakemake.input.forcing_index,
     forcing_version=snakemake.params.forcing_version,
 )
+end_job_process()  # the store is in place: skip the interpreter's shutdown

@@ -263,3 +263,47 @@ def test_job_database_load_does_not_scan_the_xarray_backends(coarse_db, tmp_path
         # NaN entries (e.g. a damping-tail exponent of an uncoupled pair) round-trip as NaN
         nan_ok = np.issubdtype(a.dtype, np.inexact) and np.issubdtype(b.dtype, np.inexact)
         assert np.array_equal(a, b, equal_nan=nan_ok), name
+
+
+_JOB_PROCESS = r'''
+import sys
+sys.modules.setdefault("dask", None)
+import numpy as np
+import xarray as xr
+from mooredsim.catalog.jobs import end_job_process
+from mooredsim.catalog.store import write_store
+from mooredsim.io.logs import setup_logging
+
+log = setup_logging(sys.argv[2])
+ds = xr.Dataset({"x": (("config", "f"), np.arange(6.0).reshape(2, 3).astype(np.float32), {"units": "m2 Hz-1"})},
+                coords={"config": [1, 2], "channel": ("config", np.asarray(["surge", "sway"], dtype=str))})
+write_store(ds, sys.argv[1])
+back = xr.open_zarr(sys.argv[1], chunks=None, consolidated=True).load()
+assert back["x"].equals(ds["x"]), "store read back differs"
+log.info("job done, dask.array imported: %s", "dask.array" in sys.modules)
+print("stdout kept", "dask.array" in sys.modules)  # block-buffered on a pipe: flushed by end_job_process
+end_job_process()
+raise SystemExit(3)  # not reached when end_job_process exits
+'''
+
+
+def test_job_process_runs_without_dask_and_ends_with_its_logs_flushed(tmp_path):
+    """The catalog adapters' process protocol (scripts/catalog_job.py): with dask marked
+    absent before xarray is imported, a store is written and read without dask.array
+    ever imported; end_job_process exits with status 0 at once (not the 3 after it),
+    with the buffered stdout and the log file flushed."""
+    import subprocess
+    import sys
+
+    script = tmp_path / "job.py"
+    script.write_text(_JOB_PROCESS)
+    store, log = tmp_path / "s.zarr", tmp_path / "job.log"
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONUNBUFFERED"}  # stdout block-buffered
+    proc = subprocess.run([sys.executable, str(script), str(store), str(log)], capture_output=True, text=True,
+                          timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip() == "stdout kept False"
+    assert "job done, dask.array imported: False" in log.read_text()
+    assert (store / ".zmetadata").is_file()

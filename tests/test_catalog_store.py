@@ -230,3 +230,32 @@ def test_catalog_summary_takes_job_costs_from_the_store_attributes(tmp_path):
     bare.add(9, "E1", 11, _run(9, lines=("L1",)), None)
     write_store(bare.to_dataset({"wall_s": 1.0}), tmp_path / "c002.zarr")
     assert catalog_summary([tmp_path / "c002.zarr"], protocol="paper")["job_max_rss_mb_max"] is None
+
+
+def _tree_bytes(root):
+    from pathlib import Path
+
+    root = Path(root)
+    return {str(p.relative_to(root)): p.read_bytes() for p in sorted(root.rglob("*")) if p.is_file()}
+
+
+def test_write_store_writes_the_bytes_of_xarray_to_zarr_on_a_directory(tmp_path):
+    """write_store encodes into a MemoryStore and writes its keys as files: the store
+    must be byte for byte what ``Dataset.to_zarr`` writes to a directory (same file
+    names, same bytes, consolidated metadata included), and read back identical."""
+    path = _store(tmp_path, "c000", [3, 5])
+    ds = open_store(path).load()
+    for v in ds.variables.values():
+        v.encoding = {}
+    mine, ref = tmp_path / "mine.zarr", tmp_path / "ref.zarr"
+    write_store(ds, mine)
+    enc = {n: {"dtype": object} for n, v in ds.variables.items() if v.dtype.kind in "UT"}
+    ds.to_zarr(ref, mode="w", consolidated=True, zarr_format=2, encoding=enc)
+    got, want = _tree_bytes(mine), _tree_bytes(ref)
+    assert sorted(got) == sorted(want) and ".zmetadata" in got and "pdf/.zarray" in got
+    assert [k for k in want if got[k] != want[k]] == []
+    assert open_store(mine).load().identical(ds)
+    # atomic: rewriting over an existing store replaces it and leaves no temporary sibling
+    write_store(ds.isel(config=[0]), mine)
+    assert open_store(mine).sizes["config"] == 1
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []

@@ -535,6 +535,42 @@ def process_cost() -> dict:
     return {"cpu_s": ru.ru_utime + ru.ru_stime, "max_rss_mb": ru.ru_maxrss / 1024.0}
 
 
+def end_job_process() -> None:
+    """End a dedicated workflow job process after its outputs are complete (a ``script:``
+    adapter's last call): flush the logs and stdio, then ``os._exit(0)``.
+
+    The interpreter's normal shutdown of a catalog job (module teardown, the finalizers
+    of numba's LLVM objects, zarr's I/O thread; ≈ 0.4 s CPU per job) produces nothing:
+    the store was moved into place atomically before, and the kernel owns its written
+    pages.  ``os._exit`` is how :mod:`multiprocessing` ends its worker processes after
+    their work (``multiprocessing.popen_fork.Popen._launch``).  Any exception before this
+    call propagates and exits with the usual traceback and non-zero status.
+
+    The same adapters start with ``sys.modules.setdefault("dask", None)``, before any
+    import of xarray: xarray imports ``dask.array`` (≈ 0.33 s CPU with its dependencies)
+    the first time it builds a Variable whenever dask is installed, only to ask whether
+    the data is a dask array (``xarray.namedarray.pycompat.array_type("dask")``), and it
+    caches whether dask is available at its own import (``module_available``).  A
+    catalog or excitation job holds numpy arrays only (netCDF read without ``chunks``,
+    the zarr store written from memory): no chunked computation happens.  ``None`` in
+    ``sys.modules`` is Python's documented way to make an import raise
+    ``ModuleNotFoundError`` (language reference, import system, "The module cache"),
+    so xarray takes its no-dask paths, the same operations for numpy data (the stores
+    are identical, tested).  Only for a process that ends with its job.
+    """
+    import logging
+    import os
+    import sys
+
+    logging.shutdown()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, OSError, ValueError):
+            pass
+    os._exit(0)
+
+
 def run_chunk_to_store(cfg: dict, rows: list, hours: list[dict], hydro_path, out_path, *,
                        members_path=None, log_path=None, version: str = "", forcing_paths=None,
                        forcing_index=None, forcing_version: str | None = None) -> None:

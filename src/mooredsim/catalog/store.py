@@ -22,8 +22,8 @@ Spectra are kept up to :data:`STORE_F_MAX_HZ` (above the paper's 0.33 Hz compari
 limit): the comparison band ``analysis.f_max_hz`` is applied by the skill stage, so
 changing it does not rerun the simulations.
 
-Stores are written atomically (:func:`mooredsim.io.atomic.write_zarr`), compressed
-with zarr's default codec.
+Stores are written atomically (:func:`write_store`, through
+:func:`mooredsim.io.atomic.atomic_path`), compressed with zarr's default codec.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ import numba
 import numpy as np
 import xarray as xr
 
-from mooredsim.io.atomic import write_zarr
+from mooredsim.io.atomic import atomic_path
 
 STORE_FORMAT = "1"
 #: upper frequency (Hz) of the spectra kept in a store; the skill stage cuts at
@@ -217,13 +217,39 @@ class ChunkAccumulator:
         return ds
 
 
+def store_encoding(ds: xr.Dataset) -> dict:
+    """The zarr encoding of a job's store: string variables as variable-length strings."""
+    return {name: {"dtype": object} for name, var in ds.variables.items() if var.dtype.kind in "UT"}
+
+
 def write_store(ds: xr.Dataset, path) -> None:
-    """Write a job's store atomically (zarr v2 layout, string coordinates kept)."""
-    encoding = {}
-    for name, var in ds.variables.items():
-        if var.dtype.kind == "U":
-            encoding[name] = {"dtype": object}
-    write_zarr(ds, path, consolidated=True, zarr_format=2, encoding=encoding)
+    """Write a job's store atomically (zarr v2 layout, consolidated metadata, string
+    coordinates kept).
+
+    The store is encoded by ``xarray.Dataset.to_zarr`` into an in-memory
+    ``zarr.storage.MemoryStore`` over a plain dict (same codecs, chunks and metadata
+    as a directory store: the keys and bytes zarr produces do not depend on the store),
+    then its ≈ 100 keys are written as the files of a zarr directory store (key
+    ``a/b`` → file ``<store>/a/b``, the layout of ``zarr.storage.LocalStore``) under
+    :func:`mooredsim.io.atomic.atomic_path`: temporary sibling, moved into place when
+    complete.  Bytes identical to ``to_zarr`` on the directory (tested); it skips the
+    per-key round trips of zarr's asynchronous local store through its thread pool
+    (≈ 0.11 s of a job's 0.23 s write CPU, docs/catalog.md, speed session 6).
+    """
+    import zarr
+
+    keys: dict = {}
+    ds.to_zarr(zarr.storage.MemoryStore(keys), mode="w", consolidated=True, zarr_format=2,
+               encoding=store_encoding(ds))
+    with atomic_path(path, directory=True) as tmp:
+        tmp.mkdir()
+        made = {tmp}
+        for key in sorted(keys):
+            target = tmp.joinpath(*key.split("/"))
+            if target.parent not in made:
+                target.parent.mkdir(parents=True, exist_ok=True)
+                made.add(target.parent)
+            target.write_bytes(keys[key].to_bytes())
 
 
 def open_store(path) -> xr.Dataset:
