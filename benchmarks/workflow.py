@@ -40,9 +40,10 @@ Prints ``name=value`` lines:
                            ``catalog_summary``, per catalog job (``catalog_job`` has no
                            ``benchmark:`` file: its sampling cost the controller), and
 ``job_after_runs_cpu_s``   its part after the runs (that minus ``cpu_startup_s`` and
-                           ``cpu_runs_s``): the zarr import, the store write and the
-                           interpreter's exit — the scaling takes this, or the store write
-                           when larger;
+                           ``cpu_runs_s``): the zarr import and the store write (the
+                           interpreter's shutdown is skipped since speed session 6:
+                           ``end_job_process``, ≈ 0.02 s instead of ≈ 0.4 s) — the scaling
+                           takes this, or the store write when larger;
 ``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per later berthing hour
                            (12 runs, reading the excitation, analysis), from the store's
                            per-hour attributes;
