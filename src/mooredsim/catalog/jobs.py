@@ -543,8 +543,11 @@ def end_job_process() -> None:
     of numba's LLVM objects, zarr's I/O thread; ≈ 0.4 s CPU per job) produces nothing:
     the store was moved into place atomically before, and the kernel owns its written
     pages.  ``os._exit`` is how :mod:`multiprocessing` ends its worker processes after
-    their work (``multiprocessing.popen_fork.Popen._launch``).  Any exception before this
-    call propagates and exits with the usual traceback and non-zero status.
+    their work (``multiprocessing.popen_fork.Popen._launch``).  Nothing is lost: numba
+    writes a kernel's cache file when it compiles it (``Dispatcher.compile`` →
+    ``save_overload``), not at exit, and the log file handler flushes every record.  Any
+    exception before this call propagates and exits with the usual traceback and
+    non-zero status.
 
     The same adapters start with ``sys.modules.setdefault("dask", None)``, before any
     import of xarray: xarray imports ``dask.array`` (≈ 0.33 s CPU with its dependencies)
