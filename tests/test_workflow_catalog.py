@@ -289,7 +289,8 @@ def test_e2e_paper_protocol_runs_only_what_the_paper_ran(tmp_path):
     val = xr.open_zarr(res / "validate" / "scenarios.zarr")
     assert "B1" in val["hour"].values.tolist() and val.attrs.get("optimum_config_id", opt) == opt
     # one excitation per hour the catalog runs, none for the validation event
-    logs = sorted(p.stem for p in (res / "logs" / "catalog" / "forcing").glob("*.log"))
+    # (the logs of the catalog_forcing jobs; index.log is the catalog_forcing_index rule's)
+    logs = sorted(p.stem for p in (res / "logs" / "catalog" / "forcing").glob("*.log") if p.stem != "index")
     assert logs == ["A1", "C1", "E1", "E2"]
     assert sorted(p.stem for p in (res / "catalog" / "forcing").glob("*.nc")) == logs
     sel = _json(res / "summary" / "select.json")
