@@ -165,19 +165,7 @@ def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                         newly = True
                 if newly:
                     continue
-                if out_a.shape[0] > 0:
-                    for i in range(6):
-                        out_a[n, i] = a_s[i]
-                row = n - k_sensor
-                if row >= 0 and row < out_acc.shape[0]:
-                    # q_sc: the sines and cosines of x's angles from stage 0's force
-                    sensor_point_acceleration(q_sc[0], q_sc[1], q_sc[2], q_sc[3], q_sc[4], q_sc[5], v[3], v[4], v[5],
-                                              a_s[0], a_s[1], a_s[2], a_s[3], a_s[4], a_s[5],
-                                              sensor_B[0], sensor_B[1], sensor_B[2], out_acc, row)
-                for i in range(nl):
-                    out_T[n, i] = tens[i]
-                for i in range(reac.shape[0]):
-                    out_R[n, i] = reac[i]
+@@RECORD 16@@
                 if nl > 0:
                     alive = False
                     for i in range(nl):
@@ -296,19 +284,7 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
                 v[i] = v[i] + hdt * (a_prev[i] + a_s[i])
         for i in range(6):
             out_v[n, i] = v[i]
-        if out_a.shape[0] > 0:
-            for i in range(6):
-                out_a[n, i] = a_s[i]
-        row = n - k_sensor
-        if row >= 0 and row < out_acc.shape[0]:
-            # q_sc: the sines and cosines of x's angles from the step's force
-            sensor_point_acceleration(q_sc[0], q_sc[1], q_sc[2], q_sc[3], q_sc[4], q_sc[5], v[3], v[4], v[5],
-                                      a_s[0], a_s[1], a_s[2], a_s[3], a_s[4], a_s[5],
-                                      sensor_B[0], sensor_B[1], sensor_B[2], out_acc, row)
-        for i in range(nl):
-            out_T[n, i] = tens[i]
-        for i in range(reac.shape[0]):
-            out_R[n, i] = reac[i]
+@@RECORD 8@@
         if nl > 0 and n_alive == 0:
             return 3, n
         if n == n_steps:
@@ -346,6 +322,25 @@ if blocks:
     matvec_blocks(Minv, f, {a})
 else:
     matvec_dense(Minv, f, {a})
+"""
+
+# The outputs of an accepted step n (both schemes), expanded in place: the CoG
+# acceleration when out_a has rows, the sensor acceleration of the body point sensor_B
+# from row k_sensor on (q_sc: the sines and cosines of x's angles, returned by the step's
+# force at x), the line tensions and fender reactions.
+_RECORD = """\
+if out_a.shape[0] > 0:
+    for i in range(6):
+        out_a[n, i] = a_s[i]
+row = n - k_sensor
+if row >= 0 and row < out_acc.shape[0]:
+    sensor_point_acceleration(q_sc[0], q_sc[1], q_sc[2], q_sc[3], q_sc[4], q_sc[5], v[3], v[4], v[5],
+                              a_s[0], a_s[1], a_s[2], a_s[3], a_s[4], a_s[5],
+                              sensor_B[0], sensor_B[1], sensor_B[2], out_acc, row)
+for i in range(nl):
+    out_T[n, i] = tens[i]
+for i in range(reac.shape[0]):
+    out_R[n, i] = reac[i]
 """
 
 # The force of one verlet step, expanded in place: acceleration into {a}.
@@ -393,7 +388,11 @@ def _expand_stages(src: str) -> str:
         t, x, v, z, a, ind = m.group(1).split()
         body = _FORCE.format(t=t, x=x, v=v, z=z, a=a)
         return "".join(" " * int(ind) + line + "\n" for line in body.splitlines())
+    def sub_record(m):
+        ind = int(m.group(1))
+        return "".join(" " * ind + line + "\n" for line in _RECORD.splitlines())
     src = re.sub(r"@@STAGE ([^@]*)@@\n", sub, src)
+    src = re.sub(r"@@RECORD ([0-9]+)@@\n", sub_record, src)
     return re.sub(r"@@FORCE ([^@]*)@@\n", sub_force, src)
 
 
@@ -453,6 +452,7 @@ def integrator_module(state_effects):
     h.update(_STAGE.encode())
     h.update(_VERLET.encode())
     h.update(_FORCE.encode())
+    h.update(_RECORD.encode())
     for m in (kernel, lines, fenders):
         h.update(inspect.getsource(m).encode())
     for (mod, fn), name in zip(refs, names):
