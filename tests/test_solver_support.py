@@ -143,10 +143,10 @@ def test_equilibrium_through_compiled_entry_point_equals_dispatcher_path_bit_for
         np.testing.assert_array_equal(a, b)
 
 
-def test_two_pass_sensor_acceleration_equals_present_kernel_bit_for_bit():
-    """Property: ``run.sensor_acceleration`` (two-pass kernel ``sensor_acceleration_rows``)
+def test_sensor_acceleration_wrapper_equals_reference_kernel_bit_for_bit():
+    """Property: ``run.sensor_acceleration`` (validation of the arrays, then the kernel)
     gives exactly (tolerance 0) the numbers of ``kernel.sensor_acceleration_body`` (the
-    one-pass implementation, the reference) on a random state history with small angles
+    reference of the integrators' in-step sensor acceleration) on a random state history with small angles
     (the Taylor branch of ``sincos``, |x| ≤ 0.02 rad), large angles (libm, up to ±1.5
     rad), angles at the branch boundary, and NaN rows (a failed run's tail)."""
     from mooredsim.solver.kernel import SINCOS_TAYLOR_MAX, sensor_acceleration_body

@@ -27,7 +27,6 @@ import functools
 import logging
 from dataclasses import dataclass, field
 
-import numba
 import numpy as np
 import xarray as xr
 
@@ -38,7 +37,7 @@ from mooredsim.mooring.lines import unstretched_lengths
 
 from . import codegen
 from .equilibrium import EquilibriumError, solve_equilibrium
-from .kernel import ramp_excitation, sensor_row_acceleration, sincos
+from .kernel import ramp_excitation, sensor_acceleration_body
 from .radiation import DOFS, Radiation, build_radiation, dof_matrix, state_space_fit_error
 
 _log = logging.getLogger("mooredsim.solver")
@@ -231,35 +230,6 @@ def system_arrays(system) -> dict:
     return out
 
 
-@numba.njit(cache=True)
-def sensor_acceleration_rows(x, v, a, sensor_B, out):
-    """:func:`mooredsim.solver.kernel.sensor_acceleration_body` in two passes, the same
-    operations in the same order (bit-identical, test): first the sines and cosines of
-    the three angles of every row (:func:`~mooredsim.solver.kernel.sincos`), then the
-    branch-free kinematics ``Rᵀ(a_G + α × r + ω × (ω × r))`` (m/s², body axes), whose
-    rows the CPU can overlap once the ``sincos`` branches are out of the loop
-    (2.25 → 1.93 ms for the benchmark's 3-h record, CPU time, one core).  ``x``, ``v``, ``a`` (n, 6)
-    m and rad; ``sensor_B`` (3,) m from the CoG in body axes; ``out`` (n, 3)."""
-    n_rows = x.shape[0]
-    sc = np.empty((n_rows, 6))
-    for n in range(n_rows):
-        for k in range(3):
-            s, c = sincos(x[n, 3 + k])
-            sc[n, 2 * k] = s
-            sc[n, 2 * k + 1] = c
-    sx = sensor_B[0]
-    sy = sensor_B[1]
-    sz = sensor_B[2]
-    for n in range(n_rows):
-        sf = sc[n, 0]
-        cf = sc[n, 1]
-        st = sc[n, 2]
-        ct = sc[n, 3]
-        sp = sc[n, 4]
-        cp = sc[n, 5]
-        sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out)
-
-
 def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, fill_nan: bool = False):
     """The output arrays of one run: ``(x, v)`` (rows, 6), tensions (rows, n_lines),
     reactions (rows, n_fenders) and the sensor acceleration (sensor_rows, 3), all
@@ -287,8 +257,9 @@ def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, f
     return tuple(out)
 
 
-#: ``out_a`` of a run that records no CoG acceleration history (the kernel skips it)
+#: ``out_a`` / ``out_acc`` of a run that records no CoG / sensor acceleration (the kernel skips them)
 _NO_ROWS_6 = np.zeros((0, 6))
+_NO_ROWS_3 = np.zeros((0, 3))
 
 
 def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
@@ -296,9 +267,8 @@ def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
 
     ``a_P = a_G + α × r + ω × (ω × r)``, ``r = R s_B``, ``ω = T η̇``,
     ``α = T η̈ + Ṫ η̇``; returned as ``Rᵀ a_P`` (m/s², time × 3), into ``out`` (C-contiguous
-    (time, 3) float64) when given.
-    (:func:`sensor_acceleration_rows`, the numbers of
-    :func:`mooredsim.solver.kernel.sensor_acceleration_body`.)
+    (time, 3) float64) when given (:func:`mooredsim.solver.kernel.sensor_acceleration_body`
+    on validated arrays; a run computes the same numbers inside its integrator).
     """
     x = np.ascontiguousarray(x, dtype=float)
     v = np.ascontiguousarray(v, dtype=float)
@@ -308,7 +278,7 @@ def sensor_acceleration(x, v, a, sensor_B, out=None) -> np.ndarray:
     elif out.shape != (x.shape[0], 3) or out.dtype != np.float64 or not out.flags.c_contiguous:
         raise ValueError(f"sensor_acceleration: out must be C-contiguous float64 of shape {(x.shape[0], 3)}, "
                          f"got {out.dtype} {out.shape}")
-    sensor_acceleration_rows(x, v, a, np.ascontiguousarray(sensor_B, dtype=float).reshape(3), out)
+    sensor_acceleration_body(x, v, a, np.ascontiguousarray(sensor_B, dtype=float).reshape(3), out)
     return out
 
 
@@ -326,7 +296,7 @@ def integrate(mod, model: Model, F_exc, sa, x0, v0, eff_p, eff_off, max_trans, m
     mode = rad.mode if rad_mode is None else int(rad_mode)
     fa = [np.ascontiguousarray(sa[k][fenders]) for k in ("f_pos", "f_defl", "f_reac", "f_h", "f_mu")]
     out_a = _NO_ROWS_6 if out_a is None else out_a
-    out_acc = np.zeros((0, 3)) if out_acc is None else out_acc
+    out_acc = _NO_ROWS_3 if out_acc is None else out_acc
     common_sys = (sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"], sa["l_tension"], sa["mbl"], sa["broken"],
                   fa[0], sa["half_beam"], fa[1], fa[2], fa[3], fa[4], sa["v_reg"], eff_p, eff_off,
                   float(max_trans), float(max_rot), out_x, out_v, out_a, out_T, out_R, broken_time,
