@@ -117,6 +117,34 @@ def test_a_stale_or_foreign_file_is_refused_naming_the_key(setup, change, key):
     assert "E1.nc" in str(err.value)
 
 
+def test_read_excitation_returns_the_bytes_xarray_reads_per_seed_in_the_asked_order(setup):
+    """h5py reads what xarray reads (bit for bit), seeds in the order asked for."""
+    path = setup["files"]["E1"]
+    hour = dict(setup["hours"][0])
+    got = cforcing.read_excitation(path, hour, [23, 11], setup["cfg"]["simulation"])
+    assert list(got) == [23, 11]
+    with xr.open_dataset(path) as ds:
+        for s in (11, 23):
+            ref = ds["excitation"].sel(seed=s).transpose("time", "dof").values
+            assert got[s].dtype == np.float64 and got[s].flags.c_contiguous
+            assert np.array_equal(got[s], ref)
+    assert not np.array_equal(got[11], got[23])
+
+
+def test_read_excitation_refuses_a_file_with_transposed_dimensions(setup, tmp_path):
+    path = setup["files"]["E1"]
+    with xr.open_dataset(path) as ds:
+        bad = ds.load().transpose("time", "seed", "dof")
+    out = tmp_path / "E1.nc"
+    bad.to_netcdf(out)
+    with pytest.raises(cforcing.ForcingFileError, match="dimensions") as err:
+        cforcing.read_excitation(out, dict(setup["hours"][0]), [11], setup["cfg"]["simulation"])
+    assert "E1.nc" in str(err.value)
+    (tmp_path / "junk.nc").write_text("not netCDF")
+    with pytest.raises(cforcing.ForcingFileError, match="junk.nc"):
+        cforcing.read_excitation(tmp_path / "junk.nc", dict(setup["hours"][0]), [11], setup["cfg"]["simulation"])
+
+
 def test_a_job_without_a_file_for_one_of_its_hours_is_refused(setup):
     cfg, plan = setup["cfg"], setup["plan"]
     with pytest.raises(jobs.CatalogJobError, match="B1"):

@@ -118,29 +118,60 @@ def test_output_dataset_from_cached_template_is_identical_to_direct_construction
     assert seen[2]["time"].attrs["units"] == "s"
 
 
-def test_equilibrium_through_compiled_entry_point_equals_dispatcher_path_bit_for_bit():
-    """Property: ``solve_equilibrium`` calling the compiled entry point of ``total_force``
-    (bound arguments) returns exactly (tolerance 0) the equilibrium, tensions and
-    reactions of the same solve through a plain Python wrapper of the numba dispatcher
-    (which ``_entry_point`` leaves as it is), under a mean load that pushes the ship onto
-    its fenders (lines and fenders active)."""
-    import types
+def _reference_equilibrium(mod, sa, Chs, x_ref, f_mean, eff_p, eff_off, length_scale=10.0):
+    """The equilibrium as solved before ``static_residual``: MINPACK hybr on
+    ``total_force / scale`` through the numba dispatcher (allocating tables per call)."""
+    from scipy.optimize import root
 
+    R, Tm = np.zeros((3, 3)), np.zeros((3, 3))
+    tens, reac, f = np.zeros(sa["n_lines"]), np.zeros(sa["n_fenders"]), np.zeros(6)
+    f_ref = max(1.0e4, float(np.abs(f_mean[:3]).max()), float(sa["l_pre"].sum()))
+    scale = np.array([f_ref] * 3 + [f_ref * length_scale] * 3)
+    args = (np.zeros(6), f_mean.reshape(1, 6), 0, Chs, x_ref, sa["fair_B"], sa["boll_E"], sa["L0"], sa["l_strain"],
+            sa["l_tension"], sa["broken"].copy(), sa["f_pos"], sa["half_beam"], sa["f_defl"], sa["f_reac"], sa["f_h"],
+            sa["f_mu"], sa["v_reg"], eff_p, eff_off, R, Tm, tens, reac, f)
+
+    def resid(q):
+        mod.total_force(0.0, np.ascontiguousarray(q, dtype=float), *args)
+        return f / scale
+
+    q = root(resid, np.array(x_ref, dtype=float), method="hybr", options={"xtol": 1e-13}).x
+    resid(q)
+    return q, tens.copy(), reac.copy()
+
+
+def test_equilibrium_through_static_residual_equals_total_force_solve_bit_for_bit():
+    """Property: ``solve_equilibrium`` (generated ``static_residual``: tables precomputed,
+    compiled entry point, scaling inside) returns exactly (tolerance 0) the equilibrium,
+    tensions and reactions of hybr on ``total_force / scale`` through the dispatcher,
+    under mean loads that push the ship onto its fenders (lines and fenders active),
+    off them, and with state effects (current drag, which loads the ship at rest, and
+    quadratic roll damping)."""
+    from mooredsim.effects import registry
     from mooredsim.solver import codegen
     from mooredsim.solver.equilibrium import solve_equilibrium
     from mooredsim.solver.radiation import closed_form_database
     from mooredsim.solver.run import prepare_model, system_arrays
 
-    mod = codegen.integrator_module([])
     model = prepare_model(closed_form_database(coupling=0.2), 0.2, "none")
     sa = system_arrays(ship_system(hysteresis=0.1, mu=0.2))
-    f_mean = np.array([2.0e5, -6.0e5, 0.0, 1.0e6, 0.0, -3.0e6])
-    wrapped = types.SimpleNamespace(total_force=lambda *a: mod.total_force(*a))
-    fast = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), np.zeros(1, np.int64))
-    ref = solve_equilibrium(wrapped, sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), np.zeros(1, np.int64))
-    assert np.max(fast[2]) > 0.0 and np.max(fast[1]) > 0.0  # fenders and lines loaded
-    for a, b in zip(fast, ref):
-        np.testing.assert_array_equal(a, b)
+    current, roll = registry.get("current"), registry.get("quadratic_roll_damping")
+    # current 0.8 m/s from the quay side: (Vc_x, Vc_y, ½ρLT, L, C_X0, C_Y0, C_N0); roll (B1, B2)
+    p_cur = np.array([0.3, -0.8, 0.5 * 1025.0 * 140.0 * 6.4, 140.0, 0.05, 0.9, 0.05])
+    n_contact = 0
+    for effects, eff_p, eff_off in (([], np.zeros(0), np.zeros(1, np.int64)),
+                                    ([current, roll], np.concatenate([p_cur, [1.0e7, 3.0e8]]),
+                                     np.array([0, 7, 9], np.int64))):
+        mod = codegen.integrator_module(effects)
+        for f_mean in (np.array([2.0e5, -6.0e5, 0.0, 1.0e6, 0.0, -3.0e6]),
+                       np.array([-1.0e5, 3.0e5, 0.0, -2.0e5, 0.0, 1.0e6])):
+            fast = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, eff_p, eff_off)
+            ref = _reference_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, eff_p, eff_off)
+            assert np.max(fast[1]) > 0.0  # lines loaded
+            n_contact += int(np.max(fast[2]) > 0.0)
+            for a, b in zip(fast, ref):
+                np.testing.assert_array_equal(a, b)
+    assert 1 <= n_contact <= 3  # fenders loaded in some solves and free in others
 
 
 def test_sensor_acceleration_wrapper_equals_reference_kernel_bit_for_bit():
@@ -271,3 +302,24 @@ def test_kernel_sensor_acceleration_equals_separate_pass_bit_for_bit():
         assert 0 < ok.sum() < ok.size
         np.testing.assert_array_equal(np.isfinite(a_bad).all(axis=1), ok)
         np.testing.assert_array_equal(a_bad[ok], acc[ok])
+
+
+def test_column_mean_equals_numpy_axis0_mean_bit_for_bit_and_forcing_mean_uses_it():
+    """The excitation's record mean (Forcing.mean) by one numba pass: numpy's numbers."""
+    import pytest
+
+    from mooredsim.solver.kernel import column_mean
+
+    rng = np.random.default_rng(7)
+    for n, k0 in ((111001, 3000), (5, 0), (1001, 1000), (20000, 1)):
+        # columns of very different scale and offset (forces in N, moments in N·m)
+        a = rng.standard_normal((n, 6)) * 10.0 ** rng.uniform(-3, 7, 6) + rng.uniform(-1e6, 1e6, 6)
+        got = column_mean(a, k0)
+        assert np.array_equal(got, a[k0:].mean(axis=0)), (n, k0)
+    a = rng.standard_normal((111001, 6)) * 1e5 + 3e6
+    from mooredsim.solver.run import Forcing
+
+    f = Forcing(model=None, force=a[:1001], dt=0.2, ramp_s=10.0, duration_s=100.0)
+    assert np.array_equal(f.mean, a[100:1001].mean(axis=0))
+    with pytest.raises(ValueError, match="ramp"):
+        _ = Forcing(model=None, force=a[:100], dt=0.2, ramp_s=10.0, duration_s=100.0).mean

@@ -132,32 +132,61 @@ def write_excitation(cfg: dict, hour: dict, hydro_path, out_path, *, version: st
              Path(out_path).stat().st_size / 1e6)
 
 
+def _attr(value):
+    """An HDF5 attribute of a netCDF-4 file as a Python value (netCDF text attributes
+    read as bytes, numbers as one-element arrays)."""
+    if isinstance(value, bytes):
+        return value.decode()
+    arr = np.asarray(value)
+    return arr.reshape(-1)[0].item() if arr.size == 1 else arr
+
+
 def read_excitation(path, hour: dict, seeds, sim: dict, *, version: str | None = None) -> dict[int, np.ndarray]:
     """``{seed: excitation (2 n + 1, 6)}`` of one hour's file, checked against the run.
 
     The hour id, the time grid (``dt_s``, ``ramp_s``, ``duration_s`` of ``sim``), the
     seeds and — when given — the model ``version`` must match; a mismatch names the file
     and the key (a stale file never feeds a run silently).
+
+    The file (netCDF-4, written by :func:`write_excitation`: float64, contiguous, no
+    compression) is read through its HDF5 layer with ``h5py``: the same bytes as
+    ``xarray.open_dataset(path)["excitation"]`` (tested), about 11 ms less per file
+    than xarray's decoding machinery, which a catalog job would pay for each of its
+    hours (32 files per job in the full default).  The variable's dimensions must be
+    ``(seed, time, dof)`` (its netCDF dimension scales), else the file is refused.
     """
+    import h5py
+
     path = Path(path)
     if not path.exists():
         raise ForcingFileError(f"excitation file {path} does not exist (rule catalog_forcing)")
-    with xr.open_dataset(path, engine="netcdf4", cache=False) as ds:
-        if str(ds.attrs.get("hour_id")) != str(hour["hour_id"]):
-            raise ForcingFileError(f"{path}: holds hour {ds.attrs.get('hour_id')!r}, not {hour['hour_id']!r}")
-        if version is not None and str(ds.attrs.get("version")) != str(version):
-            raise ForcingFileError(f"{path}: version {ds.attrs.get('version')!r}, the job runs {version!r}")
+    try:
+        fh = h5py.File(path, "r")
+    except OSError as e:
+        raise ForcingFileError(f"{path}: not a readable netCDF-4 excitation file ({e})") from None
+    with fh:
+        attrs = {k: _attr(v) for k, v in fh.attrs.items()}
+        if str(attrs.get("hour_id")) != str(hour["hour_id"]):
+            raise ForcingFileError(f"{path}: holds hour {attrs.get('hour_id')!r}, not {hour['hour_id']!r}")
+        if version is not None and str(attrs.get("version")) != str(version):
+            raise ForcingFileError(f"{path}: version {attrs.get('version')!r}, the job runs {version!r}")
         for key, want in zip(("dt_s", "ramp_s", "duration_s"), _timing(sim)):
-            got = float(ds.attrs.get(key, np.nan))
+            got = float(attrs.get(key, np.nan))
             if got != want:
                 raise ForcingFileError(f"{path}: {key} = {got}, the run has simulation.{key} = {want}")
-        have = [int(s) for s in ds["seed"].values]
+        if "excitation" not in fh or "seed" not in fh:
+            raise ForcingFileError(f"{path}: no excitation or seed variable")
+        var = fh["excitation"]
+        dims = tuple(d[0].name.lstrip("/") if len(d) else "" for d in var.dims)
+        if dims != ("seed", "time", "dof"):
+            raise ForcingFileError(f"{path}: excitation has dimensions {dims}, expected ('seed', 'time', 'dof')")
+        have = [int(s) for s in fh["seed"][()]]
         missing = [int(s) for s in seeds if int(s) not in have]
         if missing:
             raise ForcingFileError(f"{path}: seeds {missing} missing (file has {have})")
-        arr = ds["excitation"].transpose("seed", "time", "dof").values
-    if arr.dtype != np.float64:
-        raise ForcingFileError(f"{path}: excitation stored as {arr.dtype}, expected float64")
+        if var.dtype != np.float64:
+            raise ForcingFileError(f"{path}: excitation stored as {var.dtype}, expected float64")
+        arr = var[()]
     return {int(s): np.ascontiguousarray(arr[have.index(int(s))]) for s in seeds}
 
 

@@ -6,7 +6,9 @@ The solver core never names an effect.  For a list of :class:`StateEffect` objec
 * imports each effect's ``force_func`` by its module and name,
 * defines ``effects_force(t, x, v, p, off, out)`` calling them in order, each with its
   own slice ``p[off[i]:off[i+1]]`` of one flat float64 parameter array,
-* defines ``total_force`` (mechanics + effects; the equilibrium solver's entry),
+* defines ``total_force`` (mechanics + effects), ``static_residual`` (the same force
+  through ``total_force_pre`` with the per-run tables, scaled: the equilibrium solver's
+  residual),
   ``total_force_pre`` (lines, fenders and effects added to ``f``, which the step fills
   first with ``kernel.hydrostatic_force``; the per-run line and fender constants
   precomputed, :func:`mooredsim.mooring.lines.line_tables` / ``curve_slopes``; at most
@@ -80,6 +82,77 @@ def total_force_pre(t, x, v, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l
     effects_force(t, x, v, eff_p, eff_off, f)
     return sc
 
+
+@numba.njit(cache=True)
+def static_residual(x, buf, dims, broken, eff_off):
+    # The equilibrium solver's residual (mooredsim.solver.equilibrium.static_buffer lays
+    # out buf and dims): f = F_mean - C (x - x_ref) + lines + fenders + effects at t = 0,
+    # v = 0 (total_force's numbers, bit for bit, through the integrator's path with the
+    # per-run tables precomputed) into buf's f block, f / scale into its out block.  Five
+    # arguments: the entry point unboxes each at every call (about 0.1 us an array).
+    nl = dims[0]
+    pl = dims[1]
+    nf = dims[2]
+    pf = dims[3]
+    ne = dims[4]
+    blocks = dims[5] != 0
+    o = 0
+    F_exc = buf[o:o + 6].reshape((1, 6))
+    o += 6
+    Chs = buf[o:o + 36].reshape((6, 6))
+    o += 36
+    x_ref = buf[o:o + 6]
+    o += 6
+    v0 = buf[o:o + 6]
+    o += 6
+    scale = buf[o:o + 6]
+    o += 6
+    f = buf[o:o + 6]
+    o += 6
+    out = buf[o:o + 6]
+    o += 6
+    half_beam = buf[o]
+    v_reg = buf[o + 1]
+    o += 2
+    fair_B = buf[o:o + 3 * nl].reshape((nl, 3))
+    o += 3 * nl
+    boll_E = buf[o:o + 3 * nl].reshape((nl, 3))
+    o += 3 * nl
+    l_inv = buf[o:o + nl]
+    o += nl
+    l_sq = buf[o:o + nl]
+    o += nl
+    l_strain = buf[o:o + nl * pl].reshape((nl, pl))
+    o += nl * pl
+    l_tension = buf[o:o + nl * pl].reshape((nl, pl))
+    o += nl * pl
+    l_slope = buf[o:o + nl * pl].reshape((nl, pl))
+    o += nl * pl
+    tens = buf[o:o + nl]
+    o += nl
+    l_work = buf[o:o + 7 * nl]
+    o += 7 * nl
+    f_pos = buf[o:o + 3 * nf].reshape((nf, 3))
+    o += 3 * nf
+    f_defl = buf[o:o + nf * pf].reshape((nf, pf))
+    o += nf * pf
+    f_reac = buf[o:o + nf * pf].reshape((nf, pf))
+    o += nf * pf
+    f_slope = buf[o:o + nf * pf].reshape((nf, pf))
+    o += nf * pf
+    f_h = buf[o:o + nf]
+    o += nf
+    f_mu = buf[o:o + nf]
+    o += nf
+    reac = buf[o:o + nf]
+    o += nf
+    eff_p = buf[o:o + ne]
+    hydrostatic_force(F_exc, 0, Chs, x, x_ref, blocks, f)
+    total_force_pre(0.0, x, v0, fair_B, boll_E, l_inv, l_sq, l_strain, l_tension, l_slope,
+                    broken, f_pos, half_beam, f_defl, f_reac, f_slope, f_h, f_mu, v_reg, eff_p, eff_off,
+                    tens, reac, f, l_work)
+    for i in range(6):
+        out[i] = f[i] / scale[i]
 
 def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
               md_f, md_io, mr_f, mr_io, md_D, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, n_z,

@@ -2,8 +2,8 @@
 
 Solves ``F(q) = 0`` for the six generalised coordinates ``q`` with
 ``F = F_mean − C (q − q_ref) + F_lines(q) + F_fenders(q, q̇ = 0) + Σ F_state(t = 0, q, 0)``,
-the same numba force function the integrator uses (``total_force`` of the generated
-module), with :func:`scipy.optimize.root` (MINPACK ``hybr``, falling back on
+the same numba force the integrator uses (``static_residual`` of the generated
+module: ``total_force``'s numbers through the integrator's path), with :func:`scipy.optimize.root` (MINPACK ``hybr``, falling back on
 Levenberg–Marquardt).  At rest the fender friction vanishes and the regularised
 hysteresis factor is ``1 − h/2`` (see :mod:`mooredsim.mooring.fenders`).
 
@@ -14,7 +14,6 @@ the tolerance is meaningful for both; a solution whose scaled residual exceeds
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 from scipy.optimize import root
 
@@ -35,36 +34,84 @@ def _entry_point(dispatcher, args):
     return next(iter(overloads.values())).entry_point
 
 
+def static_buffer(sysarr, Chs, x_ref, f_mean, eff_p, scale):
+    """The arguments of the generated ``static_residual`` (see :mod:`mooredsim.solver.codegen`)
+    in one float64 buffer: ``(buf, dims, views)``.
+
+    ``buf`` holds, in this order, ``F_mean`` (6), ``C`` (6×6), ``x_ref`` (6), the rest
+    velocity (6 zeros), ``scale`` (6), the force ``f`` (6, out), the scaled residual
+    ``out`` (6, out), ``half_beam`` and ``v_reg``, then per line the fairleads and bollards
+    (n_l×3 each), ``1/L0``, ``L0²``, strain, tension and slope tables (n_l×p_l each),
+    tensions (out) and the lines' scratch (7 n_l), per fender the positions (n_f×3),
+    deflection, reaction and slope tables (n_f×p_f each), hysteresis, friction and
+    reactions (out), and the packed state-effect parameters; ``dims`` (int64)
+    ``(n_l, p_l, n_f, p_f, n_eff_params, blocks)``.  ``views`` names the output blocks
+    (``f``, ``out``, ``tens``, ``reac``) as views of ``buf``.
+    """
+    from mooredsim.mooring.lines import curve_slopes, line_tables
+
+    from .kernel import is_block_pattern
+
+    nl, nf = int(sysarr["n_lines"]), int(sysarr["n_fenders"])
+    l_strain = np.asarray(sysarr["l_strain"], dtype=float)
+    f_defl = np.asarray(sysarr["f_defl"], dtype=float)
+    pl, pf = l_strain.shape[1], f_defl.shape[1]
+    for name, a, rows, cols in (("l_tension", sysarr["l_tension"], nl, pl), ("l_strain", l_strain, nl, pl),
+                                ("f_defl", f_defl, nf, pf), ("f_reac", sysarr["f_reac"], nf, pf),
+                                ("fair_B", sysarr["fair_B"], nl, 3), ("boll_E", sysarr["boll_E"], nl, 3),
+                                ("f_pos", sysarr["f_pos"], nf, 3)):
+        if np.shape(a) != (rows, cols):
+            raise ValueError(f"system arrays: {name} has shape {np.shape(a)}, expected {(rows, cols)}")
+    l_inv, l_sq, l_slope = line_tables(sysarr["L0"], sysarr["l_strain"], sysarr["l_tension"])
+    f_slope = curve_slopes(sysarr["f_defl"], sysarr["f_reac"])
+    Chs = np.asarray(Chs, dtype=float)
+    eff_p = np.asarray(eff_p, dtype=float).ravel()
+    z = np.zeros
+    parts = [("F", np.asarray(f_mean, dtype=float).reshape(6)), ("C", Chs.reshape(36)),
+             ("x_ref", np.asarray(x_ref, dtype=float).reshape(6)), ("v0", z(6)), ("scale", np.asarray(scale, float)),
+             ("f", z(6)), ("out", z(6)), ("hb", np.array([float(sysarr["half_beam"]), float(sysarr["v_reg"])])),
+             ("fair_B", sysarr["fair_B"]), ("boll_E", sysarr["boll_E"]), ("l_inv", l_inv), ("l_sq", l_sq),
+             ("l_strain", l_strain), ("l_tension", sysarr["l_tension"]), ("l_slope", l_slope), ("tens", z(nl)),
+             ("l_work", z(7 * nl)), ("f_pos", sysarr["f_pos"]), ("f_defl", f_defl), ("f_reac", sysarr["f_reac"]),
+             ("f_slope", f_slope), ("f_h", sysarr["f_h"]), ("f_mu", sysarr["f_mu"]), ("reac", z(nf)), ("eff_p", eff_p)]
+    flat = [np.asarray(a, dtype=float).ravel() for _, a in parts]
+    buf = np.concatenate(flat)
+    views, o = {}, 0
+    for (name, _), a in zip(parts, flat):
+        views[name] = buf[o:o + a.size]
+        o += a.size
+    dims = np.array([nl, pl, nf, pf, eff_p.size, int(bool(is_block_pattern(Chs)))], dtype=np.int64)
+    return buf, dims, views
+
+
 def solve_equilibrium(mod, sysarr, Chs, x_ref, f_mean, eff_p, eff_off, *, x_start=None,
                       length_scale: float = 10.0, tol: float = 1e-9):
-    """Return ``(q_eq, tensions, reactions)``; ``sysarr`` from :func:`mooredsim.solver.run.system_arrays`."""
-    R = np.zeros((3, 3))
-    Tm = np.zeros((3, 3))
-    tens = np.zeros(sysarr["n_lines"])
-    reac = np.zeros(sysarr["n_fenders"])
-    f = np.zeros(6)
-    v0 = np.zeros(6)
+    """Return ``(q_eq, tensions, reactions)``; ``sysarr`` from :func:`mooredsim.solver.run.system_arrays`.
+
+    The residual is the generated ``static_residual`` of ``mod``: the force of its
+    ``total_force`` (``F_mean − C (q − q_ref)`` + lines + fenders + state effects at rest)
+    through the integrator's path (``hydrostatic_force`` + ``total_force_pre``, the line
+    and fender tables computed once per solve instead of at each of the ~100 calls),
+    the same numbers to the last bit (tested), divided by the residual scale in the
+    same call; its inputs travel in one buffer (:func:`static_buffer`), since the
+    compiled entry point unboxes every argument at every call.
+    """
     f_mean = np.ascontiguousarray(f_mean, dtype=float)
-    f_mean2d = f_mean.reshape(1, 6)
-    broken = sysarr["broken"].copy()
+    broken = np.ascontiguousarray(sysarr["broken"], dtype=np.bool_).copy()
     f_ref = max(1.0e4, float(np.abs(f_mean[:3]).max()), float(sysarr["l_pre"].sum()))
     scale = np.array([f_ref] * 3 + [f_ref * length_scale] * 3)
     q0 = np.array(x_ref if x_start is None else x_start, dtype=float)
-    # the arguments after t and q, bound once; the root finder calls the force ~100 times, so
-    # the compiled entry point of the matching signature is called directly (the same
-    # machine code as through the dispatcher, without its per-call type dispatch)
-    tail = (v0, f_mean2d, 0, Chs, x_ref, sysarr["fair_B"], sysarr["boll_E"], sysarr["L0"], sysarr["l_strain"],
-            sysarr["l_tension"], broken, sysarr["f_pos"], sysarr["half_beam"], sysarr["f_defl"], sysarr["f_reac"],
-            sysarr["f_h"], sysarr["f_mu"], sysarr["v_reg"], eff_p, eff_off, R, Tm, tens, reac, f)
-    total_force = _entry_point(mod.total_force, (0.0, q0) + tail)
-
-    def force(q):
-        total_force(0.0, np.ascontiguousarray(q, dtype=float), *tail)
-        return f.copy()
+    buf, dims, views = static_buffer(sysarr, Chs, x_ref, f_mean, eff_p, scale)
+    eff_off = np.ascontiguousarray(eff_off, dtype=np.int64)
+    out, f = views["out"], views["f"]
+    # the root finder calls the residual ~100 times: the compiled entry point of the
+    # matching signature is called directly (the machine code of the dispatcher,
+    # without its per-call type dispatch)
+    residual = _entry_point(mod.static_residual, (q0, buf, dims, broken, eff_off))
 
     def resid(q):
-        total_force(0.0, np.ascontiguousarray(q, dtype=float), *tail)
-        return f / scale
+        residual(np.ascontiguousarray(q, dtype=float), buf, dims, broken, eff_off)
+        return out.copy()
 
     best = None
     for method in ("hybr", "lm"):
@@ -75,7 +122,7 @@ def solve_equilibrium(mod, sysarr, Chs, x_ref, f_mean, eff_p, eff_off, *, x_star
         if r <= tol:
             break
     q, r = best
+    resid(q)
     if not r <= tol:
-        raise EquilibriumError(f"no static equilibrium: scaled residual {r:.3g} > {tol:g} (generalised force {force(q)})")
-    force(q)
-    return q, tens.copy(), reac.copy()
+        raise EquilibriumError(f"no static equilibrium: scaled residual {r:.3g} > {tol:g} (generalised force {f.copy()})")
+    return q, views["tens"].copy(), views["reac"].copy()

@@ -564,6 +564,23 @@ def sensor_acceleration_body(x, v, a, sensor_B, out):
 
 
 @numba.njit(cache=True)
+def column_mean(a, k0):
+    """``a[k0:].mean(axis=0)`` of a C-contiguous (rows, columns) float64 array: per
+    column the rows summed from 0 in increasing order, then divided by their number —
+    the order of numpy's axis-0 reduction of such an array, so the same numbers to the
+    last bit (tested against numpy), in one pass instead of one numpy inner loop of
+    ``columns`` elements per row (2.4 → 0.4 ms on a 3-h excitation, one core)."""
+    n, c = a.shape
+    s = np.zeros(c)
+    for i in range(k0, n):
+        for j in range(c):
+            s[j] += a[i, j]
+    for j in range(c):
+        s[j] = s[j] / (n - k0)
+    return s
+
+
+@numba.njit(cache=True)
 def ramp_excitation(force, mean, half_dt, ramp_s, out):
     """``out = mean + r(t) (force − mean)`` on the grid ``t_k = k·half_dt`` (s), with the
     cosine ramp ``r = ½(1 − cos(π t / ramp_s))`` for ``t < ramp_s`` and 1 after (N, N·m)."""

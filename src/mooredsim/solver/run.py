@@ -37,7 +37,7 @@ from mooredsim.mooring.lines import unstretched_lengths
 
 from . import codegen
 from .equilibrium import EquilibriumError, solve_equilibrium
-from .kernel import ramp_excitation, sensor_acceleration_body
+from .kernel import column_mean, ramp_excitation, sensor_acceleration_body
 from .radiation import DOFS, Radiation, build_radiation, dof_matrix, state_space_fit_error
 
 _log = logging.getLogger("mooredsim.solver")
@@ -119,7 +119,9 @@ class Forcing:
     def mean(self) -> np.ndarray:
         """Mean excitation over the output record (after the ramp), N / N·m."""
         k0 = int(round(2 * self.ramp_s / self.dt))
-        return self.force[k0:].mean(axis=0)
+        if not 0 <= k0 < self.force.shape[0]:
+            raise ValueError(f"forcing: ramp of {self.ramp_s} s leaves no excitation record to average")
+        return column_mean(np.ascontiguousarray(self.force, dtype=np.float64), k0)
 
     def _shared(self):
         """``(mean, ramped)`` of the unmodified ``force`` array, computed once (the
