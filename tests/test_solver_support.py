@@ -165,13 +165,65 @@ def test_equilibrium_through_static_residual_equals_total_force_solve_bit_for_bi
         mod = codegen.integrator_module(effects)
         for f_mean in (np.array([2.0e5, -6.0e5, 0.0, 1.0e6, 0.0, -3.0e6]),
                        np.array([-1.0e5, 3.0e5, 0.0, -2.0e5, 0.0, 1.0e6])):
-            fast = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, eff_p, eff_off)
+            fast = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, eff_p, eff_off, newton_iter=0)
             ref = _reference_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, eff_p, eff_off)
             assert np.max(fast[1]) > 0.0  # lines loaded
             n_contact += int(np.max(fast[2]) > 0.0)
             for a, b in zip(fast, ref):
                 np.testing.assert_array_equal(a, b)
+            # the default path (compiled Newton) finds the same root to rounding
+            newton = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, eff_p, eff_off)
+            np.testing.assert_allclose(newton[0], ref[0], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(newton[1], ref[1], rtol=1e-7, atol=1e-3)
+            np.testing.assert_allclose(newton[2], ref[2], rtol=1e-7, atol=1e-3)
     assert 1 <= n_contact <= 3  # fenders loaded in some solves and free in others
+
+
+def test_newton_equilibrium_converges_to_the_rounding_floor_and_falls_back_where_singular():
+    """Property: the compiled Newton's scaled residual is at the rounding floor (≤ 1e-12,
+    against the 1e-9 acceptance), in a handful of iterations, from the rest position,
+    under loads that bring fenders into contact and lines close to slack; a system no
+    line or fender holds in surge (all lines broken, no fender) has a singular Jacobian,
+    so Newton reports status 1 and ``solve_equilibrium`` falls back on MINPACK, which
+    fails too: EquilibriumError."""
+    import pytest
+
+    from mooredsim.solver import codegen
+    from mooredsim.solver.equilibrium import EquilibriumError, solve_equilibrium, static_buffer
+    from mooredsim.solver.radiation import closed_form_database
+    from mooredsim.solver.run import prepare_model, system_arrays
+
+    mod = codegen.integrator_module([])
+    model = prepare_model(closed_form_database(coupling=0.2), 0.2, "none")
+    rng = np.random.default_rng(3)
+    sa = system_arrays(ship_system(hysteresis=0.1, mu=0.2))
+    iters = []
+    for k in range(12):
+        f_mean = np.concatenate([rng.uniform(-4e5, 4e5, 2), [0.0], rng.uniform(-2e6, 2e6, 1), [0.0],
+                                 rng.uniform(-4e6, 4e6, 1)])
+        scale = np.array([max(1.0e4, np.abs(f_mean[:3]).max(), sa["l_pre"].sum())] * 3 + [0.0] * 3)
+        scale[3:] = scale[0] * 10.0
+        buf, dims, views = static_buffer(sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), scale)
+        q = sa["x_ref"].copy()
+        w = np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6)
+        it, r, status = mod.static_newton(q, buf, dims, sa["broken"].copy(), np.zeros(1, np.int64), 50, 1e-13, *w)
+        assert status == 0 and r <= 1e-12, (k, it, r, status)
+        assert np.array_equal(views["out"], views["f"] / scale)  # the buffer holds the returned state's residual
+        iters.append(it)
+        q2, _, _ = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), np.zeros(1, np.int64))
+        assert np.array_equal(q2, q)
+    assert max(iters) <= 30 and min(iters) >= 2, iters
+    loose = ship_system(n_lines=9, n_fenders=0)
+    sl = system_arrays(loose)
+    sl["broken"][:] = True
+    push = np.array([1e5, 0, 0, 0, 0, 0.0])
+    buf, dims, _ = static_buffer(sl, model.Chs, sl["x_ref"], push, np.zeros(0), np.full(6, 1e5))
+    w = np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6)
+    _, _, status = mod.static_newton(sl["x_ref"].copy(), buf, dims, sl["broken"].copy(), np.zeros(1, np.int64),
+                                     50, 1e-13, *w)
+    assert status == 1
+    with pytest.raises(EquilibriumError):
+        solve_equilibrium(mod, sl, model.Chs, sl["x_ref"], push, np.zeros(0), np.zeros(1, np.int64))
 
 
 def test_sensor_acceleration_wrapper_equals_reference_kernel_bit_for_bit():

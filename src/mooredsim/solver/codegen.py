@@ -8,7 +8,7 @@ The solver core never names an effect.  For a list of :class:`StateEffect` objec
   own slice ``p[off[i]:off[i+1]]`` of one flat float64 parameter array,
 * defines ``total_force`` (mechanics + effects), ``static_residual`` (the same force
   through ``total_force_pre`` with the per-run tables, scaled: the equilibrium solver's
-  residual),
+  residual), ``static_newton`` (the equilibrium by damped Newton on it),
   ``total_force_pre`` (lines, fenders and effects added to ``f``, which the step fills
   first with ``kernel.hydrostatic_force``; the per-run line and fender constants
   precomputed, :func:`mooredsim.mooring.lines.line_tables` / ``curve_slopes``; at most
@@ -47,7 +47,7 @@ import numpy as np
 from mooredsim.solver.kernel import (hydrostatic_force, is_block_pattern, matvec_blocks, matvec_dense,
                                      memory_feedthrough_blocks, mechanical_force, mechanical_force_pre, memory_convolution, memory_dense_step,
                                      memory_feedthrough, memory_history, memory_modal, memory_modes_step,
-                                     memory_state_space, pack_modes, sensor_point_acceleration)
+                                     memory_state_space, pack_modes, sensor_point_acceleration, solve6)
 from mooredsim.mooring.lines import curve_slopes, line_tables
 {imports}
 
@@ -153,6 +153,82 @@ def static_residual(x, buf, dims, broken, eff_off):
                     tens, reac, f, l_work)
     for i in range(6):
         out[i] = f[i] / scale[i]
+
+
+# offset of the scaled residual ``out`` in static_residual's buffer (after F, C, x_ref,
+# v0, scale, f: 6 + 36 + 6 + 6 + 6 + 6)
+STATIC_OUT = 66
+
+
+@numba.njit(cache=True)
+def static_newton(x, buf, dims, broken, eff_off, max_iter, r_stop, J, r, b, dx, xt):
+    # Damped Newton on static_residual from x (overwritten with the solution): Jacobian
+    # by forward differences (step sqrt(eps) max(|x_j|, 1), rounded to a representable
+    # increment), the step J dx = -r by partial pivoting (solve6), halved until the
+    # residual's 2-norm falls (Armijo, 1e-4; at most 40 halvings).  Stops when
+    # max |r| <= r_stop, when no step lowers the residual (the rounding floor) or after
+    # max_iter iterations; the buffer's outputs (force, tensions, reactions, residual)
+    # are those of the returned x.  Returns (iterations, max |r|, status): status 0
+    # converged or stalled, 1 singular or non-finite Jacobian, 2 iterations exhausted.
+    o = STATIC_OUT
+    static_residual(x, buf, dims, broken, eff_off)
+    nr = 0.0
+    rmax = 0.0
+    for i in range(6):
+        r[i] = buf[o + i]
+        nr += r[i] * r[i]
+        rmax = max(rmax, abs(r[i]))
+    if not np.isfinite(nr):
+        return 0, np.inf, 1
+    status = 2
+    it = 0
+    while it < max_iter:
+        if rmax <= r_stop:
+            status = 0
+            break
+        for j in range(6):
+            xj = x[j]
+            hj = 1.4901161193847656e-08 * max(abs(xj), 1.0)
+            x[j] = xj + hj
+            hj = x[j] - xj
+            static_residual(x, buf, dims, broken, eff_off)
+            for i in range(6):
+                J[i, j] = (buf[o + i] - r[i]) / hj
+            x[j] = xj
+        for i in range(6):
+            b[i] = -r[i]
+        if not solve6(J, b, dx):
+            status = 1
+            break
+        alpha = 1.0
+        accepted = False
+        for _ in range(40):
+            for i in range(6):
+                xt[i] = x[i] + alpha * dx[i]
+            static_residual(xt, buf, dims, broken, eff_off)
+            nt = 0.0
+            for i in range(6):
+                nt += buf[o + i] * buf[o + i]
+            if nt <= nr * (1.0 - 1.0e-4 * alpha):
+                accepted = True
+                break
+            alpha *= 0.5
+        it += 1
+        if not accepted:
+            status = 0  # no descent left: the rounding floor (or a kink)
+            break
+        nr = 0.0
+        rmax = 0.0
+        for i in range(6):
+            x[i] = xt[i]
+            r[i] = buf[o + i]
+            nr += r[i] * r[i]
+            rmax = max(rmax, abs(r[i]))
+    static_residual(x, buf, dims, broken, eff_off)
+    rmax = 0.0
+    for i in range(6):
+        rmax = max(rmax, abs(buf[o + i]))
+    return it, rmax, status
 
 def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
               md_f, md_io, mr_f, mr_io, md_D, ss_A, ss_B, ss_C, ss_D, ss_order, ss_rad, ss_infl, ss_off, n_z,

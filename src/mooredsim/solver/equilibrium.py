@@ -3,8 +3,9 @@
 Solves ``F(q) = 0`` for the six generalised coordinates ``q`` with
 ``F = F_mean − C (q − q_ref) + F_lines(q) + F_fenders(q, q̇ = 0) + Σ F_state(t = 0, q, 0)``,
 the same numba force the integrator uses (``static_residual`` of the generated
-module: ``total_force``'s numbers through the integrator's path), with :func:`scipy.optimize.root` (MINPACK ``hybr``, falling back on
-Levenberg–Marquardt).  At rest the fender friction vanishes and the regularised
+module: ``total_force``'s numbers through the integrator's path), by a compiled damped
+Newton iteration (``static_newton``), falling back on :func:`scipy.optimize.root`
+(MINPACK ``hybr``, then Levenberg–Marquardt) where it does not converge.  At rest the fender friction vanishes and the regularised
 hysteresis factor is ``1 − h/2`` (see :mod:`mooredsim.mooring.fenders`).
 
 Residuals are scaled (forces by a reference force, moments by it times a length), so
@@ -15,7 +16,11 @@ the tolerance is meaningful for both; a solution whose scaled residual exceeds
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import root
+
+
+#: offset of the scaled residual in the buffer of :func:`static_buffer` (the generated
+#: ``static_newton`` reads it there: ``codegen``'s ``STATIC_OUT``)
+STATIC_OUT = 66
 
 
 class EquilibriumError(RuntimeError):
@@ -78,6 +83,8 @@ def static_buffer(sysarr, Chs, x_ref, f_mean, eff_p, scale):
     buf = np.concatenate(flat)
     views, o = {}, 0
     for (name, _), a in zip(parts, flat):
+        if name == "out" and o != STATIC_OUT:
+            raise AssertionError(f"static_buffer: residual block at {o}, the kernel reads it at {STATIC_OUT}")
         views[name] = buf[o:o + a.size]
         o += a.size
     dims = np.array([nl, pl, nf, pf, eff_p.size, int(bool(is_block_pattern(Chs)))], dtype=np.int64)
@@ -85,16 +92,25 @@ def static_buffer(sysarr, Chs, x_ref, f_mean, eff_p, scale):
 
 
 def solve_equilibrium(mod, sysarr, Chs, x_ref, f_mean, eff_p, eff_off, *, x_start=None,
-                      length_scale: float = 10.0, tol: float = 1e-9):
+                      length_scale: float = 10.0, tol: float = 1e-9, newton_iter: int = 50,
+                      r_stop: float = 1e-13):
     """Return ``(q_eq, tensions, reactions)``; ``sysarr`` from :func:`mooredsim.solver.run.system_arrays`.
 
     The residual is the generated ``static_residual`` of ``mod``: the force of its
     ``total_force`` (``F_mean − C (q − q_ref)`` + lines + fenders + state effects at rest)
     through the integrator's path (``hydrostatic_force`` + ``total_force_pre``, the line
-    and fender tables computed once per solve instead of at each of the ~100 calls),
-    the same numbers to the last bit (tested), divided by the residual scale in the
-    same call; its inputs travel in one buffer (:func:`static_buffer`), since the
-    compiled entry point unboxes every argument at every call.
+    and fender tables computed once per solve), the same numbers to the last bit
+    (tested), divided by the residual scale; its inputs travel in one buffer
+    (:func:`static_buffer`).
+
+    Solved first by the generated ``static_newton`` (damped Newton with a
+    forward-difference Jacobian, compiled, from ``x_start`` or the rest position;
+    ``newton_iter`` iterations at most, stopping at a scaled residual ``r_stop`` or at the
+    rounding floor), accepted when its scaled residual is ≤ ``tol``; otherwise — a
+    singular Jacobian (e.g. a direction no line or fender restrains), a kink the
+    iteration cannot cross — by :func:`scipy.optimize.root` (MINPACK ``hybr``, then
+    Levenberg–Marquardt) from the same start, as before ``SOLVER`` 5.  ``newton_iter=0``
+    skips Newton.
     """
     f_mean = np.ascontiguousarray(f_mean, dtype=float)
     broken = np.ascontiguousarray(sysarr["broken"], dtype=np.bool_).copy()
@@ -104,6 +120,14 @@ def solve_equilibrium(mod, sysarr, Chs, x_ref, f_mean, eff_p, eff_off, *, x_star
     buf, dims, views = static_buffer(sysarr, Chs, x_ref, f_mean, eff_p, scale)
     eff_off = np.ascontiguousarray(eff_off, dtype=np.int64)
     out, f = views["out"], views["f"]
+    if newton_iter > 0:
+        q = q0.copy()
+        w = np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6)
+        _, r, _ = mod.static_newton(q, buf, dims, broken, eff_off, int(newton_iter), float(r_stop), *w)
+        if r <= tol:
+            return q, views["tens"].copy(), views["reac"].copy()
+    from scipy.optimize import root  # the fallback only: a catalog job need not import scipy.optimize
+
     # the root finder calls the residual ~100 times: the compiled entry point of the
     # matching signature is called directly (the machine code of the dispatcher,
     # without its per-call type dispatch)

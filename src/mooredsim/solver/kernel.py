@@ -563,6 +563,45 @@ def sensor_acceleration_body(x, v, a, sensor_B, out):
         sensor_row_acceleration(sf, cf, st, ct, sp, cp, v, a, n, sx, sy, sz, out)
 
 
+@numba.njit(cache=True, inline="always")
+def solve6(J, b, x):
+    """Solve ``J x = b`` for a 6×6 ``J`` by Gaussian elimination with partial pivoting
+    (``J`` and ``b`` are overwritten); False when a pivot is zero or not finite (singular
+    or non-finite system), x then undefined."""
+    n = 6
+    for k in range(n):
+        p = k
+        big = abs(J[k, k])
+        for i in range(k + 1, n):
+            if abs(J[i, k]) > big:
+                big = abs(J[i, k])
+                p = i
+        if not (big > 0.0 and big < np.inf):
+            return False
+        if p != k:
+            for j in range(n):
+                t = J[k, j]
+                J[k, j] = J[p, j]
+                J[p, j] = t
+            t = b[k]
+            b[k] = b[p]
+            b[p] = t
+        for i in range(k + 1, n):
+            m = J[i, k] / J[k, k]
+            if m != 0.0:
+                for j in range(k, n):
+                    J[i, j] -= m * J[k, j]
+                b[i] -= m * b[k]
+    for i in range(n - 1, -1, -1):
+        acc = b[i]
+        for j in range(i + 1, n):
+            acc -= J[i, j] * x[j]
+        x[i] = acc / J[i, i]
+        if not np.isfinite(x[i]):
+            return False
+    return True
+
+
 @numba.njit(cache=True)
 def column_mean(a, k0):
     """``a[k0:].mean(axis=0)`` of a C-contiguous (rows, columns) float64 array: per
