@@ -31,8 +31,9 @@ wall time mostly measures the other jobs), plus ``wall_ms_per_run`` for referenc
 ``ratio_vs_numpy``        a plain NumPy/SciPy implementation of the same equations and the
                           same scheme (velocity Verlet with the exact radiation-state step,
                           same forces, written with array operations and
-                          ``scipy.spatial.transform``-free NumPy) on a 60-s record, scaled
-                          to 3 h, / ``ms_per_run``.
+                          ``scipy.spatial.transform``-free NumPy) on a 60-s record (after
+                          a warm-up call; its per-run set-up counted once, its steps
+                          scaled to 3 h), / ``ms_per_run``.
 
 The hydrodynamic database is ``--hydro PATH`` (a database of mooredsim.hydro) or, by
 default, the closed-form database of :mod:`mooredsim.solver.radiation`.  The mooring
@@ -112,11 +113,12 @@ def _batch_systems(cfg, hydro, system, size=4):
             for p, h, m in ((4.0e4, 0.1, 0.2), (6.0e4, 0.0, 0.2), (4.0e4, 0.2, 0.0), (8.0e4, 0.1, 0.3))][:size]
 
 
-def _numpy_run(forcing, system, n_steps, scheme="verlet"):
+def _numpy_run(forcing, system, n_steps, scheme="verlet", clock=None):
     """Plain NumPy implementation of the same equations (state-space memory), for the
     speed ratio: ``scheme="verlet"`` the default integrator (velocity Verlet, radiation
     states by their exact first-order-hold step, dense block-diagonal matrices), or
-    ``"rk4"``."""
+    ``"rk4"``.  ``clock`` (a list, verlet): the CPU time at the end of the per-run
+    set-up (the radiation maps) is appended to it."""
     from mooredsim.solver.radiation import foh_discretisation
     from mooredsim.solver.run import system_arrays
 
@@ -183,6 +185,8 @@ def _numpy_run(forcing, system, n_steps, scheme="verlet"):
             Phi[o:o + r, o:o + r] = P
             G0[o:o + r, rad.ss_rad[k]] = g0
             G1[o:o + r, rad.ss_rad[k]] = g1
+        if clock is not None:
+            clock.append(time.process_time())  # end of the per-run set-up
         a, _ = deriv(0, x, v, z)
         vs = v
         for n in range(n_steps):
@@ -298,10 +302,15 @@ def main(argv=None) -> int:
         run_system(conv, system)
         ct.append(time.process_time() - t0)
 
-    n_np = 300  # 60 s
+    # the NumPy run: warmed up once (numpy's and scipy's first calls), then its per-run
+    # set-up counted once and its 300 steps (60 s) scaled to the 3-h record
+    n_np = 300
+    _numpy_run(forcing, system, 10, scheme="verlet")
+    clock = []
     t0 = time.process_time()
-    _numpy_run(forcing, system, n_np, scheme="verlet")
-    t_np = (time.process_time() - t0) * n / n_np
+    _numpy_run(forcing, system, n_np, scheme="verlet", clock=clock)
+    t1 = time.process_time()
+    t_np = (clock[0] - t0) + (t1 - clock[0]) * n / n_np
 
     print(f"ms_per_run={ms:.1f}")
     print(f"wall_ms_per_run={wall:.1f}")
