@@ -375,3 +375,38 @@ def test_column_mean_equals_numpy_axis0_mean_bit_for_bit_and_forcing_mean_uses_i
     assert np.array_equal(f.mean, a[100:1001].mean(axis=0))
     with pytest.raises(ValueError, match="ramp"):
         _ = Forcing(model=None, force=a[:100], dt=0.2, ramp_s=10.0, duration_s=100.0).mean
+
+
+def test_equilibrium_with_the_hull_on_the_fender_faces_at_rest_is_found_by_a_shifted_start():
+    """Property: with the hull exactly on the fender faces at rest (gap 0, a kink of the
+    force), Newton from the rest position stalls for this load (scaled residual 0.77;
+    so did MINPACK on 79 runs of the default catalog), and ``solve_equilibrium`` then
+    finds the equilibrium from the rest position shifted 1 cm in sway
+    (``RETRY_SHIFTS``): residual ≤ 1e-9, fenders loaded, the same root as Newton from
+    that start to the last bit."""
+    from mooredsim.solver import codegen
+    from mooredsim.solver.equilibrium import RETRY_SHIFTS, solve_equilibrium, static_buffer
+    from mooredsim.solver.radiation import closed_form_database
+    from mooredsim.solver.run import prepare_model, system_arrays
+
+    mod = codegen.integrator_module([])
+    model = prepare_model(closed_form_database(coupling=0.2), 0.2, "none")
+    sa = system_arrays(ship_system(fender_gap=0.0, pretension=4.0e4, hysteresis=0.1))
+    f_mean = np.array([31567.0, 56355.0, 0.0, 696582.0, 0.0, -2127159.0])
+    f_ref = max(1.0e4, float(np.abs(f_mean[:3]).max()), float(sa["l_pre"].sum()))
+    scale = np.array([f_ref] * 3 + [f_ref * 10.0] * 3)
+    w = np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6)
+
+    def newton_from(shift):
+        buf, dims, views = static_buffer(sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), scale)
+        q = sa["x_ref"].copy()
+        q[1] += shift
+        _, r, _ = mod.static_newton(q, buf, dims, sa["broken"].copy(), np.zeros(1, np.int64), 50, 1e-13, *w)
+        return q, r
+
+    assert RETRY_SHIFTS[0] == 0.0 and newton_from(0.0)[1] > 0.1  # the kink stalls the rest start
+    q, T, R = solve_equilibrium(mod, sa, model.Chs, sa["x_ref"], f_mean, np.zeros(0), np.zeros(1, np.int64))
+    q_shift, r_shift = newton_from(RETRY_SHIFTS[1])
+    assert r_shift <= 1e-12
+    np.testing.assert_array_equal(q, q_shift)
+    assert np.max(R) > 0.0 and np.max(T) > 0.0

@@ -23,6 +23,13 @@ import numpy as np
 STATIC_OUT = 66
 
 
+#: sway shifts (m) of the Newton start, tried in order: the rest position first, then
+#: 1 cm each way.  At rest the hull can sit exactly on the fender faces (a gap of 0),
+#: a kink of the force where Newton stalls; a start just off it converges to the
+#: equilibrium (docs/catalog.md, speed session 7).
+RETRY_SHIFTS = (0.0, -0.01, 0.01)
+
+
 class EquilibriumError(RuntimeError):
     """No static equilibrium found (e.g. no line holds the ship against a mean load)."""
 
@@ -121,11 +128,13 @@ def solve_equilibrium(mod, sysarr, Chs, x_ref, f_mean, eff_p, eff_off, *, x_star
     eff_off = np.ascontiguousarray(eff_off, dtype=np.int64)
     out, f = views["out"], views["f"]
     if newton_iter > 0:
-        q = q0.copy()
         w = np.zeros((6, 6)), np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(6)
-        _, r, _ = mod.static_newton(q, buf, dims, broken, eff_off, int(newton_iter), float(r_stop), *w)
-        if r <= tol:
-            return q, views["tens"].copy(), views["reac"].copy()
+        for shift in RETRY_SHIFTS:
+            q = q0.copy()
+            q[1] += shift
+            _, r, _ = mod.static_newton(q, buf, dims, broken, eff_off, int(newton_iter), float(r_stop), *w)
+            if r <= tol:
+                return q, views["tens"].copy(), views["reac"].copy()
     from scipy.optimize import root  # the fallback only: a catalog job need not import scipy.optimize
 
     # the root finder calls the residual ~100 times: the compiled entry point of the
