@@ -49,6 +49,7 @@ from mooredsim.solver.kernel import (hydrostatic_force, is_block_pattern, matvec
                                      memory_feedthrough, memory_history, memory_modal, memory_modes_step,
                                      memory_state_space, pack_modes, sensor_point_acceleration, solve6)
 from mooredsim.mooring.lines import curve_slopes, line_tables
+from mooredsim.solver.equilibrium import STATIC_OUT  # the residual's offset in static_residual's buffer
 {imports}
 
 EFFECTS = {names!r}
@@ -153,11 +154,6 @@ def static_residual(x, buf, dims, broken, eff_off):
                     tens, reac, f, l_work)
     for i in range(6):
         out[i] = f[i] / scale[i]
-
-
-# offset of the scaled residual ``out`` in static_residual's buffer (after F, C, x_ref,
-# v0, scale, f: 6 + 36 + 6 + 6 + 6 + 6)
-STATIC_OUT = 66
 
 
 @numba.njit(cache=True)
@@ -586,7 +582,7 @@ def integrator_module(state_effects):
     """
     from mooredsim.mooring import fenders, lines
 
-    from . import kernel
+    from . import equilibrium, kernel
 
     refs = [_func_ref(e) for e in state_effects]
     names = tuple(e.name for e in state_effects)
@@ -602,7 +598,8 @@ def integrator_module(state_effects):
     h.update(_VERLET.encode())
     h.update(_FORCE.encode())
     h.update(_RECORD.encode())
-    for m in (kernel, lines, fenders):
+    # equilibrium: STATIC_OUT, a compile-time constant of the generated module
+    for m in (kernel, lines, fenders, equilibrium):
         h.update(inspect.getsource(m).encode())
     for (mod, fn), name in zip(refs, names):
         h.update(f"{name}|{mod}|{fn}".encode())

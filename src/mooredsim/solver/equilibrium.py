@@ -18,8 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 
-#: offset of the scaled residual in the buffer of :func:`static_buffer` (the generated
-#: ``static_newton`` reads it there: ``codegen``'s ``STATIC_OUT``)
+#: offset of the scaled residual in the buffer of :func:`static_buffer`, after F, C,
+#: x_ref, v0, scale and f (6 + 36 + 6 + 6 + 6 + 6); the generated ``static_newton``
+#: imports it from here (one definition)
 STATIC_OUT = 66
 
 
@@ -91,7 +92,7 @@ def static_buffer(sysarr, Chs, x_ref, f_mean, eff_p, scale):
     views, o = {}, 0
     for (name, _), a in zip(parts, flat):
         if name == "out" and o != STATIC_OUT:
-            raise AssertionError(f"static_buffer: residual block at {o}, the kernel reads it at {STATIC_OUT}")
+            raise RuntimeError(f"static_buffer: residual block at {o}, the kernel reads it at {STATIC_OUT}")
         views[name] = buf[o:o + a.size]
         o += a.size
     dims = np.array([nl, pl, nf, pf, eff_p.size, int(bool(is_block_pattern(Chs)))], dtype=np.int64)
