@@ -73,9 +73,13 @@ def test_run_from_the_stored_excitation_is_bit_identical_to_run_case_and_regener
         ref = run.run_case(cfg, coarse_db, hour["plan"], jobs._row_series(row), hour, hour["hour_index"], seed)
         regen = jobs.simulate_run(cfg, coarse_db, row, hour, seed)
         got = seen[(cid, hid, seed)]
-        for var in OUTPUTS:
-            assert np.array_equal(got[var].values, ref[var].values, equal_nan=True), (cid, hid, seed, var)
-            assert np.array_equal(got[var].values, regen[var].values, equal_nan=True), (cid, hid, seed, var)
+        for var in OUTPUTS:  # the job's runs keep maxima (record="maxima"), the others histories
+            if var in got:
+                assert np.array_equal(got[var].values, ref[var].values, equal_nan=True), (cid, hid, seed, var)
+            assert np.array_equal(regen[var].values, ref[var].values, equal_nan=True), (cid, hid, seed, var)
+        assert "motion" in got and "acceleration_sensor" in got
+        for var in ("line_tension", "fender_reaction"):
+            np.testing.assert_array_equal(got[f"{var}_max"].values, np.nanmax(ref[var].values, axis=0))
     # a job synthesising its own forcing stores exactly the same summaries
     scratch = jobs.run_chunk(cfg, rows, setup["hours"], coarse_db)
     for var in scratch.data_vars:

@@ -48,8 +48,8 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
     import mooredsim.mooring.layout as layout
     import mooredsim.solver.run as run
 
-    calls = {"forcing": [], "system": 0, "runs": 0, "batches": 0}
-    real_forcing, real_system, real_batch = run.prepare_forcing, layout.build_system, run.simulate_batch
+    calls = {"forcing": [], "system": 0, "runs": 0}
+    real_forcing, real_system, real_run = run.prepare_forcing, layout.build_system, run.run_system
 
     def forcing(cfg, hydro, hour, hour_index, seed):
         calls["forcing"].append((hour["hour_id"], seed))
@@ -59,14 +59,14 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
         calls["system"] += 1
         return real_system(*a, **k)
 
-    def batch(forcing, systems, **k):
-        calls["batches"] += 1
-        calls["runs"] += len(systems)
-        return real_batch(forcing, systems, **k)
+    def one_run(forcing, system, **k):
+        calls["runs"] += 1
+        assert k["record"] == "maxima"
+        return real_run(forcing, system, **k)
 
     monkeypatch.setattr(run, "prepare_forcing", forcing)
     monkeypatch.setattr(layout, "build_system", system)
-    monkeypatch.setattr(run, "simulate_batch", batch)
+    monkeypatch.setattr(run, "run_system", one_run)
     cfg = jobs.physics_config(quick_cfg)
     cfg["simulation"] = dict(cfg["simulation"], duration_s=300.0, ramp_s=30.0)
     rows = [plan.rows[0], plan.rows[647]]
@@ -75,7 +75,7 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
     assert sorted(calls["forcing"]) == sorted([(h, s) for h in ("E1", "B1") for s in (11, 23)])
     assert calls["system"] == 2 * 2  # configurations × hours
     assert calls["runs"] == 2 * 2 * 2
-    assert calls["batches"] == 2 * 2 == ds.attrs["n_run_batches"]  # one batch per (hour, seed)
+    assert ds.attrs["n_run_batches"] == 2 * 2  # one forcing per (hour, seed)
     assert ds.sizes == dict(ds.sizes) and (ds.sizes["config"], ds.sizes["hour"], ds.sizes["seed"]) == (2, 2, 2)
     # plan c of E1 has L9, plan b of B1 has not
     assert np.isfinite(float(ds["line_tension_max"].sel(config=0, hour="E1", seed=11, line="L9")))
@@ -86,12 +86,15 @@ def test_forcing_once_per_hour_and_seed_and_systems_once_per_hour(quick_cfg, pla
 COST_ATTRS = ("wall_s", "cpu_s", "forcing_s", "system_s", "run_s", "analysis_s", "hour_cpu_s", "hour_split_s")
 
 
-def test_batched_job_store_equals_the_one_run_per_configuration_path(quick_cfg, plan, coarse_db, monkeypatch):
-    """The job runs the configurations of an (hour, seed) as one ``simulate_batch``; its
-    store equals, exactly (every variable, coordinate and non-cost attribute), the store
-    of the previous path — one ``run_system`` per configuration.  One configuration of
-    the batch fails for real (each line's MBL 1 % above its pretension, at least 1 kN: the lines break): it is
-    flagged with NaN summaries, the other runs of its batch are unaffected."""
+def test_maxima_job_store_equals_the_store_of_full_histories(quick_cfg, plan, coarse_db, monkeypatch):
+    """The job runs with ``record="maxima"`` (no velocity, tension or reaction history;
+    the integrator forms the maxima); its store equals, exactly (every variable,
+    coordinate and non-cost attribute), the store of the history path — the same runs
+    recorded in full, maxima by ``column_nanmax``.  One configuration fails for real
+    (each line's MBL 1 % above its pretension, at least 1 kN: the lines break, the run
+    ends before its record does): it is flagged with NaN summaries, its maxima and
+    breakage times are those of its history up to the failure, the other runs are
+    unaffected."""
     import dataclasses
 
     import mooredsim.solver.run as run
@@ -110,9 +113,11 @@ def test_batched_job_store_equals_the_one_run_per_configuration_path(quick_cfg, 
     rows = [plan.rows[c] for c in (0, 310, 647)]
     hours = [_hour(plan, "E1")]
     batched = jobs.run_chunk(cfg, rows, hours, coarse_db, seeds=[11, 23])
-    monkeypatch.setattr(run, "simulate_batch",
-                        lambda forcing, systems, **k: [run.run_system(forcing, s, **k) for s in systems])
+    real_run = run.run_system
+    monkeypatch.setattr(run, "run_system", lambda forcing, s, **k: real_run(forcing, s, **dict(k, record="history")))
     single = jobs.run_chunk(cfg, rows, hours, coarse_db, seeds=[11, 23])
+    assert np.isfinite(single["line_tension_max"].sel(config=310).values).any()
+    assert np.isfinite(single["line_broken_time"].sel(config=310).values).any()
     assert batched.attrs["n_run_batches"] == 2 and batched.attrs["n_failed"] == 2
     assert batched["failed"].sel(config=310).values.all()
     assert not batched["failed"].sel(config=[0, 647]).values.any()
@@ -143,8 +148,12 @@ def test_regenerate_is_bit_identical_to_what_the_job_analysed(quick_cfg, plan, c
     assert rc == 0
     regen = xr.load_dataset(out)
     ref = seen[(310, "E2", 11)]
-    for var in ("motion", "velocity", "acceleration_sensor", "line_tension", "fender_reaction", "line_broken_time"):
+    for var in ("motion", "acceleration_sensor", "line_broken_time"):
         assert np.array_equal(regen[var].values, ref[var].values, equal_nan=True), var
+    # the job's run kept maxima (record="maxima"): those of the regenerated histories
+    assert "velocity" not in ref and "line_tension" not in ref
+    np.testing.assert_array_equal(ref["line_tension_max"].values, np.nanmax(regen["line_tension"].values, axis=0))
+    np.testing.assert_array_equal(ref["fender_reaction_max"].values, np.nanmax(regen["fender_reaction"].values, axis=0))
     # the store holds the analysis summaries of exactly that run (float32)
     st = open_store(tmp_path / "c000.zarr").load()
     summ = summarise(model_record(regen, quick_cfg["campaign"]["sensor"]),

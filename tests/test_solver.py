@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 
+import warnings
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -319,6 +321,48 @@ def test_same_seed_is_bit_identical_in_batch_and_separate_runs(db_coupled):
         assert np.array_equal(alone[var].values, batch[1][var].values)
         assert np.array_equal(batch[0][var].values, batch[2][var].values)
     assert not np.array_equal(alone.motion.values, batch[0].motion.values)
+
+
+@pytest.mark.parametrize("integrator,radiation", [("verlet", "state_space"), ("rk4", "state_space"),
+                                                   ("verlet", "convolution"), ("rk4", "convolution")])
+def test_maxima_record_is_the_history_run_with_its_maxima(db_coupled, integrator, radiation):
+    """``record="maxima"`` gives the motions, sensor acceleration, breakage times and
+    equilibrium of the history run bit for bit, no velocity, and as tension / reaction
+    maxima ``numpy.nanmax`` of the history's rows (those after the ramp, up to a
+    failure), for both integrators and with the convolution (which reads the velocity
+    history back); a run whose lines all break and one without equilibrium included."""
+    f = lambda t: OFF_BERTH + np.outer(np.sin(2 * np.pi * t / 60.0), [0.0, 4.0e5, 0, 0, 0, 0])  # noqa: E731
+    fo, _ = _forcing(db_coupled, f, 60.0, 240.0, radiation=radiation, integrator=integrator)
+    on = lambda t: np.outer(1.0 + 0.5 * np.sin(2 * np.pi * t / 40.0), [1.0e5, -4.0e5, 0, 0, 0, 5.0e6])  # noqa: E731
+    fo_on, _ = _forcing(db_coupled, on, 60.0, 240.0, radiation=radiation, integrator=integrator)
+    systems = [ship_system(fender_gap=2.0, pretension=6.0e4, mbl=7.0e4),  # lines break, after the ramp
+               ship_system(n_lines=0, fender_gap=2.0),  # no equilibrium
+               _off_berth_system(), ship_system(hysteresis=0.1, mu=0.3)]  # the last pushed onto the fenders
+    kw = dict(max_offset_m=1.0e4, max_angle_rad=1.0e3, sensor_B=(10.0, -3.0, 8.0))
+    for k, sys_ in enumerate(systems):
+        fo_k = fo_on if k == 3 else fo
+        # the third starts 1.5 m off its equilibrium: its largest tensions are in the
+        # ramp, which the record (and so its maxima) leaves out
+        kw["initial_offset"] = [0.0, -1.5, 0.0, 0.0, 0.0, 0.0] if k == 2 else None
+        hist = run_system(fo_k, sys_, **kw)
+        mx = run_system(fo_k, sys_, record="maxima", **kw)
+        assert "velocity" not in mx and "line_tension" not in mx and "fender_reaction" not in mx
+        for var in ("motion", "acceleration_sensor", "line_broken_time", "equilibrium"):
+            assert np.array_equal(mx[var].values, hist[var].values, equal_nan=True), var
+        assert mx.attrs["failed"] == hist.attrs["failed"]
+        for var, h in (("line_tension_max", "line_tension"), ("fender_reaction_max", "fender_reaction")):
+            ref = hist[h].values
+            with np.errstate(invalid="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)  # all-NaN columns (no equilibrium)
+                want = np.nanmax(ref, axis=0) if ref.shape[1] else np.zeros(0)
+            assert np.array_equal(mx[var].values, want, equal_nan=True), (var, mx[var].values, want)
+    broke = run_system(fo, systems[0], record="maxima", **kw)
+    assert broke.attrs["failed"] and np.isfinite(broke.line_broken_time.values).all()
+    assert np.isfinite(broke.line_tension_max.values).all()
+    loaded = run_system(fo_on, systems[3], record="maxima", **kw)
+    assert not loaded.attrs["failed"] and (loaded.fender_reaction_max.values > 0).all()
+    with pytest.raises(ValueError, match="record"):
+        run_system(fo, systems[2], record="max")
 
 
 def _independent_static(sys_, f_mean, C, x_ref):

@@ -276,6 +276,10 @@ def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
     for k, v in enumerate(views):
         assert np.all(v == float(k)), k
     assert all(np.isnan(v).all() for v in output_block(rows, nl, nf, ns, fill_nan=True))
+    # the block of a record="maxima" run: no velocity rows, one NaN row of load maxima
+    mx = output_block(rows, nl, nf, ns, v_rows=0, load_rows=1)
+    assert [v.shape for v in mx] == [(rows, 6), (0, 6), (1, nl), (1, nf), (ns, 3)]
+    assert np.isnan(mx[2]).all() and np.isnan(mx[3]).all() and mx[0].base is mx[4].base
 
     db = closed_form_database(coupling=0.2)
     model = prepare_model(db, 0.2, "state_space")
@@ -292,7 +296,8 @@ def test_output_block_views_are_disjoint_contiguous_and_one_allocation():
     # the same run with separately allocated outputs
     import mooredsim.solver.run as run_mod
 
-    def separate(rows_, nl_, nf_, ns_, *, fill_nan=False):
+    def separate(rows_, nl_, nf_, ns_, *, fill_nan=False, v_rows=None, load_rows=None):
+        assert v_rows is None and load_rows is None  # a history run
         mk = (lambda s: np.full(s, np.nan)) if fill_nan else np.empty
         return mk((rows_, 6)), mk((rows_, 6)), mk((rows_, nl_)), mk((rows_, nf_)), mk((ns_, 3))
 

@@ -17,8 +17,9 @@ job).  Inside a job:
   (``forcing_files``), or — without stored files — computed once per job
   (:func:`mooredsim.solver.run.prepare_forcing`) and shared by its configurations; it
   does not depend on the mooring (effects contract, :mod:`mooredsim.effects.base`);
-- the configurations of one (hour, seed) run as one batch
-  (:func:`mooredsim.solver.run.simulate_batch`: they share the forcing); each run
+- the configurations of one (hour, seed) share its forcing and run one after the
+  other (:func:`run_one`, ``record="maxima"``: motions and sensor acceleration per
+  step, line tension and fender reaction maxima formed by the integrator); each run
   is reduced at once to its
   summaries (:func:`mooredsim.analysis.skill.summarise` of the run seen through the
   deterministic sensor chain, :func:`mooredsim.campaign.chain.model_record`) and its
@@ -137,29 +138,12 @@ def sensor_point(cfg: dict, cog) -> np.ndarray:
     return sensor_point_B(cfg, cog)
 
 
-def run_one(forcing, system, sensor_B):
-    """One time-domain run of ``system`` under a prepared ``forcing`` (solver Dataset)."""
+def run_one(forcing, system, sensor_B, record: str = "history"):
+    """One time-domain run of ``system`` under a prepared ``forcing`` (solver Dataset;
+    ``record`` as :func:`mooredsim.solver.run.run_system`)."""
     from mooredsim.solver.run import run_system
 
-    return run_system(forcing, system, sensor_B=sensor_B)
-
-
-def run_batch(forcing, systems, sensor_B) -> list[xr.Dataset]:
-    """The runs of several mooring ``systems`` under one prepared ``forcing``.
-
-    :func:`mooredsim.solver.run.simulate_batch` (the configurations of one catalog job
-    share the (hour, seed) forcing; the solver may integrate them together), one solver
-    Dataset per system in their order, each bit-identical to :func:`run_one` of that
-    system.  A run that fails is returned flagged (``failed`` attribute), the others
-    go on; an answer of the wrong length is refused.
-    """
-    from mooredsim.solver.run import simulate_batch
-
-    systems = list(systems)
-    runs = list(simulate_batch(forcing, systems, sensor_B=sensor_B))
-    if len(runs) != len(systems):
-        raise CatalogJobError(f"simulate_batch returned {len(runs)} runs for {len(systems)} mooring systems")
-    return runs
+    return run_system(forcing, system, sensor_B=sensor_B, record=record)
 
 
 def sensor_config(cfg: dict) -> dict | None:
@@ -349,9 +333,9 @@ def simulate_run(cfg: dict, hydro, catalog_row, hour: dict, seed: int) -> xr.Dat
 
     The same calls in the same order as :func:`run_chunk` (system for the hour's plan
     and sea level, forcing of (hour, seed), one run), so the result is bit-identical
-    to what the job analysed (the job runs its configurations as one batch,
-    :func:`run_batch`, which gives each system the numbers of its single run; tested
-    in ``tests/test_catalog_jobs.py``).
+    to what the job analysed (the job runs the same :func:`run_one` with
+    ``record="maxima"``, whose motions, sensor acceleration and maxima are this run's
+    numbers; tested in ``tests/test_catalog_jobs.py``).
     """
     from mooredsim.solver.run import prepare_forcing
 
@@ -405,16 +389,16 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     forcing_version : str, optional
         Model version the stored excitations must carry (checked when given).
 
-    The configurations of one (hour, seed) are run as one batch
-    (:func:`run_batch`, :func:`mooredsim.solver.run.simulate_batch`), each run then
-    analysed in turn; a run the solver flags failed is recorded as such (``failed``,
-    NaN summaries) and the rest of the batch and the job go on.
+    The configurations of one (hour, seed) share its forcing and run one after the
+    other, each analysed as soon as it ends (:func:`run_one` with ``record="maxima"``:
+    motions and sensor acceleration per step, tension and reaction maxima, the numbers
+    of the history run, tested); a run the solver flags failed is recorded as such
+    (``failed``, NaN summaries) and the rest of the job goes on.
 
     The store's attributes carry the job's cost: ``wall_s`` and ``cpu_s`` of this call
     and its CPU split ``forcing_s`` (synthesis or reading of the excitation),
     ``system_s`` (mooring systems), ``run_s`` (equilibrium, integration, output
-    Dataset; timed per batch — a batch's CPU time is not attributable to one of its
-    runs, so a per-run figure is ``run_s / n_runs``; ``n_run_batches`` batches) and
+    Dataset; ``n_run_batches`` counts the (hour, seed) forcings) and
     ``analysis_s`` (sensor chain, summaries, store arrays, timed per run), in CPU seconds
     (``time.process_time``: the machine's other load does not count); ``hour_cpu_s``
     lists the CPU seconds of each hour and ``hour_split_s`` its split in the order of
@@ -485,14 +469,15 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
             else:
                 forcing = builder.forcing(hour, seed, stored.pop(seed))
             timings["forcing_s"] += time.process_time() - tf
-            # the job's configurations share this forcing: one batch; its CPU time is
-            # the batch's (split per run only as its mean, see the docstring)
-            tr = time.process_time()
-            runs = run_batch(forcing, [systems[cid] for cid in ids], sensor_B)
-            timings["run_s"] += time.process_time() - tr
+            # the job's configurations share this forcing; each run is analysed as soon
+            # as it ends (its record is still in the cache) and kept as maxima only
+            # (record="maxima": the store holds no history)
             n_batches += 1
-            for cid, run in zip(ids, runs):
+            for cid in ids:
+                tr = time.process_time()
+                run = run_one(forcing, systems[cid], sensor_B, record="maxima")
                 ta = time.process_time()
+                timings["run_s"] += ta - tr
                 if on_run is not None:
                     on_run(cid, str(hour["hour_id"]), seed, run)
                 summary = summarise_run_arrays(run, acfg, chain=chain)
@@ -507,7 +492,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
                 acc.add(cid, hour["hour_id"], seed, run, summary)
                 timings["analysis_s"] += time.process_time() - ta
                 progress.step()
-            del runs
+                del run
         hour_cpu.append(round(time.process_time() - th, 3))
         hour_split.append([round(timings[k] - before[k], 4) for k in SPLIT])
     if acc is None:  # no configuration to run (e.g. a chunk outside the sub-catalog)

@@ -147,7 +147,9 @@ class ChunkAccumulator:
         :func:`mooredsim.analysis.skill.summarise` (the first one fixes the layout:
         dims, coordinates, attributes) or, after that, the mapping of plain arrays of
         :func:`mooredsim.analysis.skill.summary_arrays`.  ``run`` must
-        carry ``line_tension`` (time, line), ``fender_reaction`` (time, fender),
+        carry ``line_tension`` (time, line) and ``fender_reaction`` (time, fender), or
+        the maxima ``line_tension_max`` (line) and ``fender_reaction_max`` (fender) of a
+        ``record="maxima"`` run (:func:`mooredsim.solver.run.run_system`), and
         ``line_broken_time`` (line) and the attribute ``failed``.
         """
         i, j, k = self._index(config_id, hour_id, seed)
@@ -155,14 +157,18 @@ class ChunkAccumulator:
         self.failed[i, j, k] = failed
         var = run.variables
         lines = [self._li[str(n)] for n in var["line"].values]
-        if var["line_tension"].shape[0]:
-            self.line_tension_max[i, j, k, lines] = column_nanmax(var["line_tension"].values)
+        fenders = [self._fi[str(n)] for n in var["fender"].values]
+        if "line_tension_max" in var:  # a run of record="maxima": the integrator's maxima
+            self.line_tension_max[i, j, k, lines] = var["line_tension_max"].values
+            self.fender_reaction_max[i, j, k, fenders] = var["fender_reaction_max"].values
+        else:
+            if var["line_tension"].shape[0]:
+                self.line_tension_max[i, j, k, lines] = column_nanmax(var["line_tension"].values)
+            if var["fender_reaction"].shape[0]:
+                self.fender_reaction_max[i, j, k, fenders] = column_nanmax(var["fender_reaction"].values)
         bt = np.asarray(var["line_broken_time"].values, dtype=float)
         self.line_broken_time[i, j, k, lines] = bt
         self.line_broken[i, j, k, lines] = np.isfinite(bt)
-        fenders = [self._fi[str(n)] for n in var["fender"].values]
-        if var["fender_reaction"].shape[0]:
-            self.fender_reaction_max[i, j, k, fenders] = column_nanmax(var["fender_reaction"].values)
         if summary is None or failed:
             return
         if self._summary_template is None:

@@ -277,7 +277,9 @@ def _integrate_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
         t = n * dt
         for i in range(6):
             out_x[n, i] = x[i]
-            out_v[n, i] = v[i]
+        if out_v.shape[0] > 0:
+            for i in range(6):
+                out_v[n, i] = v[i]
         s = 0
         while s < 4:
             if s == 0:
@@ -427,8 +429,9 @@ def _verlet_core(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, rad_mode, G, gs,
         if n > 0:
             for i in range(6):
                 v[i] = v[i] + hdt * (a_prev[i] + a_s[i])
-        for i in range(6):
-            out_v[n, i] = v[i]
+        if out_v.shape[0] > 0:
+            for i in range(6):
+                out_v[n, i] = v[i]
 @@RECORD 8@@
         if nl > 0 and n_alive == 0:
             return 3, n
@@ -472,7 +475,10 @@ else:
 # The outputs of an accepted step n (both schemes), expanded in place: the CoG
 # acceleration when out_a has rows, the sensor acceleration of the body point sensor_B
 # from row k_sensor on (q_sc: the sines and cosines of x's angles, returned by the step's
-# force at x), the line tensions and fender reactions.
+# force at x), the line tensions and fender reactions: their histories when out_T / out_R
+# have a row per step, else (one row, NaN-initialised) their maxima over the steps from
+# k_sensor on, NaN samples skipped (numpy.nanmax's value: a max is exact).  The velocity
+# history out_v is written when it has rows (the convolution reads it back).
 _RECORD = """\
 if out_a.shape[0] > 0:
     for i in range(6):
@@ -482,10 +488,18 @@ if row >= 0 and row < out_acc.shape[0]:
     sensor_point_acceleration(q_sc[0], q_sc[1], q_sc[2], q_sc[3], q_sc[4], q_sc[5], v[3], v[4], v[5],
                               a_s[0], a_s[1], a_s[2], a_s[3], a_s[4], a_s[5],
                               sensor_B[0], sensor_B[1], sensor_B[2], out_acc, row)
-for i in range(nl):
-    out_T[n, i] = tens[i]
-for i in range(reac.shape[0]):
-    out_R[n, i] = reac[i]
+if out_T.shape[0] == out_x.shape[0]:
+    for i in range(nl):
+        out_T[n, i] = tens[i]
+    for i in range(reac.shape[0]):
+        out_R[n, i] = reac[i]
+elif row >= 0:
+    for i in range(nl):
+        if tens[i] == tens[i] and not (out_T[0, i] >= tens[i]):
+            out_T[0, i] = tens[i]
+    for i in range(reac.shape[0]):
+        if reac[i] == reac[i] and not (out_R[0, i] >= reac[i]):
+            out_R[0, i] = reac[i]
 """
 
 # The force of one verlet step, expanded in place: acceleration into {a}.

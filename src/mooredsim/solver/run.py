@@ -18,6 +18,14 @@ the campaign sensor model adds the gravity leak through roll and pitch);
 ``line_tension`` (time, line); ``fender_reaction`` (time, fender); ``line_broken_time``
 (line, NaN if intact, s on the output time axis, negative if during the ramp);
 ``equilibrium`` (dof); attrs ``failed`` (bool), ``failure_reason`` (str).
+
+With ``record="maxima"`` (the catalog jobs: their stores keep maxima, not histories) a
+run keeps ``motion``, ``acceleration_sensor``, ``line_broken_time`` and ``equilibrium``
+as above, no ``velocity``, and instead of the tension and reaction histories their
+maxima over the output record, ``line_tension_max`` (line) and ``fender_reaction_max``
+(fender), formed by the integrator step by step (NaN for a run with no recorded step);
+the same numbers as ``numpy.nanmax`` of the histories (tested), with ≈ 70 % less memory
+written per run.
 """
 
 from __future__ import annotations
@@ -232,13 +240,22 @@ def system_arrays(system) -> dict:
     return out
 
 
-def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, fill_nan: bool = False):
+#: what a run records (:func:`run_system`): every output per step, or (the catalog's
+#: stores) motions and sensor acceleration per step with tension and reaction maxima
+RECORDS = ("history", "maxima")
+
+
+def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, fill_nan: bool = False,
+                 v_rows: int | None = None, load_rows: int | None = None):
     """The output arrays of one run: ``(x, v)`` (rows, 6), tensions (rows, n_lines),
     reactions (rows, n_fenders) and the sensor acceleration (sensor_rows, 3), all
     C-contiguous float64 views of **one** block; uninitialised (the integrator writes
     every row up to its last recorded step), or NaN with ``fill_nan``.  The integrator
     computes the sensor acceleration at each recorded step, so no CoG acceleration
-    history is kept.
+    history is kept.  ``v_rows`` (default ``rows``; 0: no velocity history) and
+    ``load_rows`` (default ``rows``; 1: the tension and reaction maxima of
+    ``record="maxima"``, then NaN-initialised whatever ``fill_nan``) size the velocity
+    and load arrays.
 
     Why one block: a 3-h run's returned outputs are ≈ 13 MB of fresh memory whenever the
     previous runs' Datasets are still alive (``simulate_batch`` returns them all; a caller
@@ -249,13 +266,18 @@ def output_block(rows: int, n_lines: int, n_fenders: int, sensor_rows: int, *, f
     (``/sys/kernel/mm/transparent_hugepage/enabled``: ``always`` or ``madvise``).  The
     views keep the block alive as long as any of them is referenced.
     """
-    widths = ((rows, 6), (rows, 6), (rows, n_lines), (rows, n_fenders), (sensor_rows, 3))
+    v_rows = rows if v_rows is None else int(v_rows)
+    load_rows = rows if load_rows is None else int(load_rows)
+    widths = ((rows, 6), (v_rows, 6), (load_rows, n_lines), (load_rows, n_fenders), (sensor_rows, 3))
     total = sum(r * w for r, w in widths)
     block = np.full(total, np.nan) if fill_nan else np.empty(total)
     out, o = [], 0
     for r, w in widths:
         out.append(block[o:o + r * w].reshape(r, w))
         o += r * w
+    if load_rows != rows:
+        out[2].fill(np.nan)
+        out[3].fill(np.nan)
     return tuple(out)
 
 
@@ -333,8 +355,18 @@ _OUTPUT_VARS = (
 )
 
 
+#: the same for ``record="maxima"``
+_MAXIMA_VARS = (
+    _OUTPUT_VARS[0], _OUTPUT_VARS[2],
+    ("line_tension_max", ("line",), {"units": "N", "long_name": "maximum line tension over the record"}),
+    ("fender_reaction_max", ("fender",), {"units": "N", "long_name": "maximum fender reaction over the record"}),
+    _OUTPUT_VARS[5], _OUTPUT_VARS[6],
+)
+
+
 @functools.lru_cache(maxsize=32)
-def _output_template(n_time: int, dt: float, line_names: tuple, fender_names: tuple) -> xr.Dataset:
+def _output_template(n_time: int, dt: float, line_names: tuple, fender_names: tuple,
+                     record: str = "history") -> xr.Dataset:
     """An output Dataset with the coordinates (``time = k dt``, s, k < ``n_time``; dof,
     axis, line, fender) and the variables' dims and attrs, its data read-only NaN
     views (``np.broadcast_to``, no memory) that each run replaces, built once per (time grid, names): the
@@ -344,7 +376,7 @@ def _output_template(n_time: int, dt: float, line_names: tuple, fender_names: tu
     nl, nf = len(line_names), len(fender_names)
     sizes = {"time": n_time, "dof": len(DOFS), "axis": 3, "line": nl, "fender": nf}
     data = {name: (dims, np.broadcast_to(np.nan, tuple(sizes[d] for d in dims)), attrs)
-            for name, dims, attrs in _OUTPUT_VARS}
+            for name, dims, attrs in (_MAXIMA_VARS if record == "maxima" else _OUTPUT_VARS)}
     return xr.Dataset(data, coords={"time": ("time", t, {"units": "s"}), "dof": list(DOFS), "axis": ["x", "y", "z"],
                                     "line": list(line_names), "fender": list(fender_names)})
 
@@ -370,16 +402,36 @@ def output_dataset(dt, motion, velocity, acceleration_sensor, line_tension, fend
     return ds
 
 
+def maxima_dataset(dt, motion, acceleration_sensor, line_tension_max, fender_reaction_max, line_broken_time,
+                   equilibrium, line_names, fender_names, attrs) -> xr.Dataset:
+    """The output Dataset of a ``record="maxima"`` run (module docstring), as
+    :func:`output_dataset`."""
+    tmpl = _output_template(int(motion.shape[0]), float(dt), tuple(line_names), tuple(fender_names), "maxima")
+    ds = tmpl.copy(deep=False)
+    vs = ds.variables
+    for (name, _, _), arr in zip(_MAXIMA_VARS, (motion, acceleration_sensor, line_tension_max, fender_reaction_max,
+                                               line_broken_time, equilibrium)):
+        vs[name].data = arr
+    ds.attrs = attrs
+    return ds
+
+
 def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_offset=None,
-               max_offset_m: float = 50.0, max_angle_rad: float = 0.5, apply_system_effects: bool = True) -> xr.Dataset:
+               max_offset_m: float = 50.0, max_angle_rad: float = 0.5, apply_system_effects: bool = True,
+               record: str = "history") -> xr.Dataset:
     """Integrate one mooring system under ``forcing``; never raises for a failed run.
 
     ``sensor_B`` (3,) sensor point in the body frame from the CoG, m.  ``initial_offset``
     (6,) is added to the equilibrium at t = 0 (free-decay tests; default none).
+    ``record``: ``"history"`` (default) or ``"maxima"`` (module docstring; the motions,
+    sensor acceleration, breakage times and maxima are the numbers of the history run).
     A run that diverges (``max_offset_m`` from the equilibrium, ``max_angle_rad``),
     goes non-finite, loses all its lines or has no static equilibrium is returned with
     ``failed=True`` and its ``failure_reason``; the samples after the failure are NaN.
     """
+    if record not in RECORDS:
+        raise ValueError(f"run_system: record must be one of {RECORDS}, got {record!r}")
+    maxima = record == "maxima"
     if apply_system_effects:
         for eff, params in forcing.system_effects:
             system = eff.apply(system, forcing.ctx, params)
@@ -400,7 +452,10 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
     # the integrator writes every row up to the last recorded step; rows after a
     # failure are set to NaN below
     k0 = int(round(forcing.ramp_s / dt))
-    out_x, out_v, out_T, out_R, acc = output_block(n + 1, nl, nf, n + 1 - k0, fill_nan=failed)
+    # maxima: no velocity history unless the convolution reads it back
+    out_x, out_v, out_T, out_R, acc = output_block(
+        n + 1, nl, nf, n + 1 - k0, fill_nan=failed,
+        v_rows=0 if maxima and rad.mode != 1 else None, load_rows=1 if maxima else None)
     broken_time = np.full(nl, np.nan)
     if not failed:
         x0 = x_eq.copy()
@@ -412,7 +467,7 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
                                  broken_time, out_acc=acc, sensor_B=sensor_B, k_sensor=k0)
         if status != 0:
             failed, reason = True, f"{STATUS[int(status)]} at t = {last * dt - forcing.ramp_s:.1f} s"
-            for arr in (out_x, out_v, out_T, out_R):
+            for arr in ((out_x, out_v) if maxima else (out_x, out_v, out_T, out_R)):
                 arr[last + 1:] = np.nan
             acc[max(0, last + 1 - k0):] = np.nan
     attrs = {"failed": bool(failed), "failure_reason": reason, "dt_s": dt, "ramp_s": forcing.ramp_s,
@@ -420,6 +475,9 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
              "integrator": m.integrator,
              "state_effects": ",".join(e.name for e, _ in forcing.state_effects),
              "sensor_B_m": np.asarray(sensor_B, float)}
+    if maxima:
+        return maxima_dataset(dt, out_x[k0:], acc, out_T[0], out_R[0], broken_time - forcing.ramp_s,
+                              x_eq, system.line_names, system.fender_names, attrs)
     return output_dataset(dt, out_x[k0:], out_v[k0:], acc, out_T[k0:], out_R[k0:], broken_time - forcing.ramp_s,
                           x_eq, system.line_names, system.fender_names, attrs)
 
