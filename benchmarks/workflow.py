@@ -4,11 +4,12 @@ Prints ``name=value`` lines:
 
 ``dag_catalog_s``          wall time of ``snakemake catalog -n`` on the full default
                            (648 configurations × 32 hours × 3 seeds: 32 ``catalog_forcing``
-                           + 162 ``catalog_job``);
+                           + ``full_catalog_jobs`` ``catalog_job``, 108 with the default
+                           ``catalog.chunk_size`` 6);
 ``dag_all_stages_s``       the same for ``catalog skill select validate`` (a campaign
                            folder stands in for the measurements);
 ``fraction_runs``          runs in the measured fraction: ``--configs`` configurations
-                           (default 8 = 2 catalog jobs of 4) × ``--hours`` hours (default 2,
+                           (default 2 catalog jobs' worth, 12) × ``--hours`` hours (default 2,
                            of event E) × 3 seeds, full 3-h records at dt 0.2 s;
 ``fraction_catalog_wall_s`` / ``fraction_skill_wall_s``: wall time of ``snakemake
                            catalog`` / ``snakemake skill`` on that fraction with ``--cores 2``
@@ -49,15 +50,13 @@ Prints ``name=value`` lines:
                            per-hour attributes;
 ``*_ms_per_run``           the CPU split per run in those hours: ``forcing`` (reading the
                            stored excitation and building the Forcing), ``system``, ``run``
-                           (equilibrium, integration, output Dataset: the job runs the
-                           configurations of an (hour, seed) as one ``simulate_batch`` and
-                           times the batch, so this is the batch CPU divided by its runs),
+                           (equilibrium, integration, output Dataset; per run),
                            ``analysis`` (sensor chain, summaries, store arrays; per run);
                            ``all_in``: the full default's scaled CPU time (below) per run;
 ``full_catalog_cpu_h`` / ``full_catalog_wall_min_2cores``: the full default, scaled as
-                           32 forcing jobs + 162 × (start-up + set-up + first-hour extra +
+                           32 forcing jobs + ``full_catalog_jobs`` × (start-up + set-up + first-hour extra +
                            after-runs part + 32 × ``job_cpu_s_per_hour``) + the controller
-                           (``dag_catalog_controller_cpu_s`` + 197 jobs ×
+                           (``dag_catalog_controller_cpu_s`` + jobs ×
                            ``controller_cpu_s_per_job``; it competes with the jobs for the
                            cores), over 2 cores; ``full_controller_cpu_s`` that last part;
 ``skill_ms_per_store`` / ``skill_ms_per_cell``: in-process CPU time of
@@ -67,7 +66,7 @@ Prints ``name=value`` lines:
                            score from the loaded arrays, timed alone); and
                            ``skill_noise_ms_per_cell`` the extra cost of a cell's
                            leave-one-seed-out floor;
-``full_skill_min``         162 stores + 20,736 cells + 8 noise cells per hour × 32 hours
+``full_skill_min``         the default's stores + 20,736 cells + 8 noise cells per hour × 32 hours
                            (one job, one core);
 ``full_catalog_skill_wall_min_2cores``: the two added (the skill job starts when the
                            last store is written);
@@ -99,7 +98,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "config" / "config.yaml"
-FULL_CONFIGS, FULL_HOURS, FULL_JOBS = 648, 32, 162
+FULL_CONFIGS, FULL_HOURS = 648, 32
 
 
 def snakemake(args, workdir, configfiles, timeout=7200, *, cpu=None):
@@ -142,7 +141,8 @@ def snakemake(args, workdir, configfiles, timeout=7200, *, cpu=None):
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--configs", type=int, default=8)
+    ap.add_argument("--configs", type=int, default=None,
+                    help="configurations of the fraction, a multiple of catalog.chunk_size (default: 2 jobs' worth)")
     ap.add_argument("--hours", type=int, default=2)
     ap.add_argument("--keep", help="work directory to keep (default: a temporary one)")
     args = ap.parse_args(argv)
@@ -166,8 +166,18 @@ def main(argv=None) -> int:
     print(f"dag_all_stages_s={t:.2f}")
 
     cfg = load_config(CONFIG, base_dir=ROOT)
+    from mooredsim.catalog.jobs import CatalogPlan
+
+    full_chunks = CatalogPlan(cfg).phases["all"].chunks  # the default's catalog jobs
+    FULL_JOBS = len(full_chunks)
+    full_job_configs = max(len(c) for c in full_chunks.values())
+    print(f"full_catalog_jobs={FULL_JOBS}")
     hours = [h for h in cfg_hours(cfg) if h.startswith("E")][: args.hours]
-    ids = list(range(0, FULL_CONFIGS, FULL_CONFIGS // args.configs))[: args.configs]
+    n_configs = args.configs or 2 * full_job_configs
+    if n_configs % full_job_configs:
+        ap.error(f"--configs {n_configs} is not a multiple of catalog.chunk_size ({full_job_configs}): "
+                 "the fraction's jobs must be the size of the full default's")
+    ids = list(range(0, FULL_CONFIGS, FULL_CONFIGS // n_configs))[:n_configs]
     hydro = work / "results" / "hydro" / "hydrodb.nc"
     camp = work / "measured"
     camp.mkdir(exist_ok=True)

@@ -1,6 +1,6 @@
 """The catalog → skill → select → validate workflow, as Snakemake sees and runs it.
 
-Fast checks (dry runs and the job plan): the full default holds 162 catalog jobs that
+Fast checks (dry runs and the job plan): the full default holds 108 catalog jobs that
 partition the 648 configurations; under ``protocol: paper`` only the jobs of the
 non-primary events read the sub-catalog; the synthetic truth file is an input of the
 reporting rule ``truth_recovery`` and of no other rule (parsed from ``--filegraph``).
@@ -68,12 +68,12 @@ def _overlay(tmp: Path, data: dict) -> Path:
     return p
 
 
-def test_full_default_plan_has_162_jobs_partitioning_the_648_configurations():
+def test_full_default_plan_has_108_jobs_partitioning_the_648_configurations():
     cfg = load_config(CONFIG, base_dir=REPO)
     plan = jobs.CatalogPlan(cfg)
     assert list(plan.phases) == ["all"]
     chunks = plan.phases["all"].chunks
-    assert len(chunks) == 162
+    assert len(chunks) == 108 and all(len(rows) == 6 for rows in chunks.values())
     ids = [r["config_id"] for rows in chunks.values() for r in rows]
     assert sorted(ids) == list(range(648)) and len(ids) == 648
     assert len(plan.phases["all"].hours) == 32

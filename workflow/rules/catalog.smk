@@ -1,5 +1,5 @@
 # The catalog stage: every catalog configuration × berthing hour × seed, run in chunks
-# (one job per chunk of `catalog.chunk_size` configurations, default 4), each writing
+# (one job per chunk of `catalog.chunk_size` configurations, default 6), each writing
 # one zarr store of per-run summaries (no time series).  The excitation of each hour
 # (all seeds) is synthesised once, by `catalog_forcing`, and read by every chunk.
 # Layout and protocol: docs/catalog.md.  `mooredsim regenerate CONFIG_ID HOUR_ID SEED

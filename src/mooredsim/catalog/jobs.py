@@ -604,8 +604,8 @@ def run_chunk_to_store(cfg: dict, rows: list, hours: list[dict], hydro_path, out
 #: without ``f_max_hz`` (applied by the skill stage, see :func:`store_analysis_cfg`), and
 #: ``campaign`` with its ``sensor`` chain only.
 PHYSICS_KEYS = ("constants", "ship", "berth", "mooring", "hydro", "simulation")
-#: chunk size when ``catalog.chunk_size`` is not configured (162 jobs for 648 rows)
-DEFAULT_CHUNK_SIZE = 4
+#: chunk size when ``catalog.chunk_size`` is not configured (108 jobs for 648 rows)
+DEFAULT_CHUNK_SIZE = 6
 
 
 def physics_config(cfg: dict) -> dict:

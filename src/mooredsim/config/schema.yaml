@@ -228,7 +228,7 @@ properties:
           - {type: array, minItems: 1, uniqueItems: true, items: {type: integer, minimum: 0}}
         default: null
       top_fraction: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.05}
-      chunk_size: {type: integer, minimum: 1, default: 4}
+      chunk_size: {type: integer, minimum: 1, default: 6}
       table4_table: {$ref: "#/$defs/path"}
       factors:
         type: array

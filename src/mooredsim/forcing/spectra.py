@@ -32,7 +32,6 @@ from functools import lru_cache
 
 import numpy as np
 import xarray as xr
-from scipy import integrate
 
 from ..conventions import nautical_to_beta
 from . import spreading as _spr
@@ -120,6 +119,8 @@ def _shape(x, gamma, sigma_a, sigma_b):
 @lru_cache(maxsize=256)
 def _shape_moment0(gamma: float, sigma_a: float, sigma_b: float) -> float:
     """∫₀^∞ shape(x) dx by adaptive quadrature (PM part exactly 1/5)."""
+    from scipy import integrate  # here, not at import: a catalog job reads stored excitation (≈ 0.2 s CPU)
+
     val = 0.0
     for a, b in ((0.0, 0.6), (0.6, 1.0), (1.0, 1.6), (1.6, 4.0), (4.0, np.inf)):
         v, _ = integrate.quad(lambda x: _shape(np.array([x]), gamma, sigma_a, sigma_b)[0],
@@ -170,6 +171,8 @@ def tma(f, hm0: float, tp: float, depth: float, gamma: float = 3.3, g: float = 9
     def raw(x):
         xx = np.atleast_1d(x)
         return _shape(xx, gamma, 0.07, 0.09) * tma_factor(xx * fp, depth, g)
+
+    from scipy import integrate
 
     m = 0.0
     for a, b in ((1e-3, 0.6), (0.6, 1.0), (1.0, 1.6), (1.6, 4.0), (4.0, 60.0)):
