@@ -142,6 +142,22 @@ def test_scores_from_stores_equal_score_from_summaries_and_self_score_is_perfect
     assert 0.0 < float(noise["joint_bha_noise_mean"].sel(hour="E1")) < 1.0
     frame = skill_frame(skill)
     assert len(frame) == 4 * 2 and {"nrmse_surge", "corr_acc_z"} <= set(frame.columns)
+    # the noise floor is exactly that of the analysis package's noise_floor_from_summaries
+    # on each cell's per-seed summaries (configs 0, 1, 2; 7 has one seed), in store order
+    from mooredsim.analysis.noise import noise_floor_from_summaries
+    from mooredsim.catalog.skill import noise_by_hour
+
+    cells = {"E1": [], "B1": []}
+    for p in (p1, p2):
+        st = cut_band(open_store(p)[["pdf", "n_values", "spectrum", "failed"]].load(), ANALYSIS["f_max_hz"])
+        for jh in range(st.sizes["hour"]):
+            for ic in range(st.sizes["config"]):
+                # the cell as the skill stage selected it before (one isel, seeds by a
+                # list: a C-ordered copy; numpy's sums follow the memory layout)
+                cells[str(st["hour"].values[jh])].append(
+                    noise_floor_from_summaries(st.isel(config=ic, hour=jh, seed=np.array([0, 1]))))
+    xr.testing.assert_identical(noise, noise_by_hour(cells, ["E1", "B1"]))
+    assert int(noise["n_configs_noise"].sel(hour="E1")) == 3
 
 
 def test_skill_refuses_a_band_beyond_the_store_and_hours_without_measurement(tmp_path):

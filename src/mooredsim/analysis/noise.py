@@ -26,38 +26,64 @@ import xarray as xr
 from mooredsim.analysis import skill
 
 
-def _floor(scores: list[dict], ref: xr.Dataset) -> xr.Dataset:
-    """Mean and std over comparisons of score dicts (name → array), laid out as ``ref``."""
+def floor_stats(scores: list[dict]) -> dict:
+    """Mean and std (ddof = 1) over comparisons of score dicts (name → array):
+    ``{"<name>_mean": array, "<name>_std": array}`` for :data:`skill.SCORE_VARIABLES`
+    (NaN items skipped; std NaN for one comparison)."""
     n = len(scores)
-    out = xr.Dataset(coords={k: v for k, v in ref.coords.items()})
+    out = {}
     for name in skill.SCORE_VARIABLES:
         v = np.stack([np.asarray(s[name], dtype=float) for s in scores])
-        dims = ref[name].dims
         with warnings.catch_warnings():  # an all-NaN item (no measured wave) stays NaN
             warnings.simplefilter("ignore", RuntimeWarning)
-            mean = np.nanmean(v, axis=0)
-            std = np.nanstd(v, axis=0, ddof=1) if n > 1 else np.full(v.shape[1:], np.nan)
-        out[f"{name}_mean"] = (dims, mean, dict(ref[name].attrs, long_name=f"noise floor of {name}: mean over leave-one-seed-out comparisons"))
-        out[f"{name}_std"] = (dims, std, dict(ref[name].attrs, long_name=f"noise floor of {name}: standard deviation (ddof=1)"))
-    out["n_comparisons"] = ((), n)
+            out[f"{name}_mean"] = np.nanmean(v, axis=0)
+            out[f"{name}_std"] = np.nanstd(v, axis=0, ddof=1) if n > 1 else np.full(v.shape[1:], np.nan)
     return out
+
+
+def _floor(scores: list[dict], ref: xr.Dataset) -> xr.Dataset:
+    """:func:`floor_stats` of score dicts, laid out as the score Dataset ``ref``."""
+    stats = floor_stats(scores)
+    data = {}
+    for name in skill.SCORE_VARIABLES:
+        dims = ref[name].dims
+        data[f"{name}_mean"] = (dims, stats[f"{name}_mean"], dict(ref[name].attrs, long_name=f"noise floor of {name}: mean over leave-one-seed-out comparisons"))
+        data[f"{name}_std"] = (dims, stats[f"{name}_std"], dict(ref[name].attrs, long_name=f"noise floor of {name}: standard deviation (ddof=1)"))
+    out = xr.Dataset(data, coords={k: v for k, v in ref.coords.items()})
+    out["n_comparisons"] = ((), len(scores))
+    return out
+
+
+def _leave_one_out(P: np.ndarray, C: np.ndarray, S: np.ndarray, df: float) -> list[dict]:
+    n = P.shape[0]
+    if n < 2:
+        raise ValueError("the noise floor needs model summaries with at least 2 seeds")
+    scores = []
+    for s in range(n):
+        k = [i for i in range(n) if i != s]
+        scores.append(skill.score_arrays(P[k], C[k], S[k], P[s], C[s], S[s], float(df)))
+    return scores
+
+
+def floor_arrays(P: np.ndarray, C: np.ndarray, S: np.ndarray, df: float) -> dict:
+    """The leave-one-seed-out floor on plain arrays: ``P`` (seed, series, bin) PDFs,
+    ``C`` (seed, series) counts, ``S`` (seed, channel, f) spectra, ``df`` (Hz); each seed
+    in turn the measurement, the others' mean the model (:func:`skill.score_arrays`),
+    summarised by :func:`floor_stats`.  The numbers of
+    :func:`noise_floor_from_summaries` (which wraps them), without its Datasets."""
+    return floor_stats(_leave_one_out(P, C, S, df))
 
 
 def noise_floor_from_summaries(model_summaries: xr.Dataset) -> xr.Dataset:
     """Leave-one-seed-out floor from per-seed summaries (seed, …), whole seeds as pseudo-measurements."""
     if "seed" not in model_summaries.dims or model_summaries.sizes["seed"] < 2:
         raise ValueError("the noise floor needs model summaries with at least 2 seeds")
-    n = model_summaries.sizes["seed"]
     ref = skill.score_from_summaries(model_summaries.isel(seed=[1]), model_summaries.isel(seed=0, drop=True))
     P = model_summaries["pdf"].transpose("seed", "series", "bin").values
     C = model_summaries["n_values"].transpose("seed", "series").values
     S = model_summaries["spectrum"].transpose("seed", "channel", "f").values
     f = model_summaries["f"].values
-    scores = []
-    for s in range(n):
-        k = [i for i in range(n) if i != s]
-        scores.append(skill.score_arrays(P[k], C[k], S[k], P[s], C[s], S[s], float(f[1] - f[0])))
-    return _floor(scores, ref)
+    return _floor(_leave_one_out(P, C, S, float(f[1] - f[0])), ref)
 
 
 def noise_floor(model: xr.DataArray, analysis_cfg: dict, duration_s: float | None = None,

@@ -152,7 +152,7 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
     the stores' configurations and the measured hours, and the per-hour noise floor
     Dataset (``<metric>_noise_mean``, ``<metric>_noise_std`` over ``hour``).
     """
-    from mooredsim.analysis.noise import noise_floor_from_summaries
+    from mooredsim.analysis.noise import floor_arrays
     from mooredsim.analysis.skill import score_from_summaries
 
     fmax = float(analysis_cfg["f_max_hz"])
@@ -182,9 +182,12 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
         if unknown:
             raise SkillError(f"store {path}: hours {unknown} have no measured summary")
         st = cut_band(st[list(SUMMARY_VARS) + ["failed"]].load(), fmax)
-        pdf = st["pdf"].values.astype(np.float64)
+        pdf32, spec32 = st["pdf"].values, st["spectrum"].values
+        pdf = pdf32.astype(np.float64)
         nval = st["n_values"].values
-        spec = st["spectrum"].values.astype(np.float64)
+        spec = spec32.astype(np.float64)
+        f_store = st["f"].values
+        df_store = float(f_store[1] - f_store[0])
         failed = st["failed"].values
         checked = False
         for jh, h in enumerate(st["hour"].values):
@@ -208,8 +211,12 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
                 for k in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
                     out[k][i, j] = sc[k]
                 if noise_every and int(ok.sum()) >= 2 and ci[int(cid)] % noise_every == 0:
-                    model = st.isel(config=ic, hour=jh, seed=np.nonzero(ok)[0])
-                    noise_cells[str(h)].append(noise_floor_from_summaries(model))
+                    # noise_floor_from_summaries' numbers, on the store's own (float32)
+                    # arrays in C order, as that function's .values (the summation order of
+                    # numpy's sums follows the memory layout)
+                    noise_cells[str(h)].append(floor_arrays(np.ascontiguousarray(pdf32[ic, jh, ok]),
+                                                            np.ascontiguousarray(nval[ic, jh, ok]),
+                                                            np.ascontiguousarray(spec32[ic, jh, ok]), df_store))
     dims2 = ("config", "hour")
     coords = {"config": np.asarray(config_ids, dtype=np.int64), "hour": hour_ids,
               "event": ("hour", meas["event"].values.astype(str)),
