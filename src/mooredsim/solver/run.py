@@ -381,6 +381,22 @@ def _output_template(n_time: int, dt: float, line_names: tuple, fender_names: tu
                                     "line": list(line_names), "fender": list(fender_names)})
 
 
+def _filled_template(record: str, dt, arrays, line_names, fender_names, attrs) -> xr.Dataset:
+    """A shallow copy of the cached template of ``record`` (:func:`_output_template`, its
+    rows those of the first array, the motion) holding ``arrays`` in the order of its
+    variables (``_OUTPUT_VARS`` or ``_MAXIMA_VARS``), without copy; ``attrs`` as its attrs."""
+    variables = _MAXIMA_VARS if record == "maxima" else _OUTPUT_VARS
+    if len(arrays) != len(variables):
+        raise ValueError(f"{len(arrays)} arrays for the {len(variables)} variables of a {record!r} run")
+    tmpl = _output_template(int(arrays[0].shape[0]), float(dt), tuple(line_names), tuple(fender_names), record)
+    ds = tmpl.copy(deep=False)
+    vs = ds.variables
+    for (name, _, _), arr in zip(variables, arrays):
+        vs[name].data = arr
+    ds.attrs = attrs
+    return ds
+
+
 def output_dataset(dt, motion, velocity, acceleration_sensor, line_tension, fender_reaction, line_broken_time,
                    equilibrium, line_names, fender_names, attrs) -> xr.Dataset:
     """The output Dataset of a run (module docstring), the arrays taken without copy.
@@ -392,28 +408,16 @@ def output_dataset(dt, motion, velocity, acceleration_sensor, line_tension, fend
     tests/test_solver_support.py).  ``attrs`` is used as the Dataset's attrs dict; each
     variable gets its own copy of its attrs.
     """
-    tmpl = _output_template(int(motion.shape[0]), float(dt), tuple(line_names), tuple(fender_names))
-    ds = tmpl.copy(deep=False)
-    vs = ds.variables
-    for (name, _, _), arr in zip(_OUTPUT_VARS, (motion, velocity, acceleration_sensor, line_tension, fender_reaction,
-                                               line_broken_time, equilibrium)):
-        vs[name].data = arr
-    ds.attrs = attrs
-    return ds
+    return _filled_template("history", dt, (motion, velocity, acceleration_sensor, line_tension, fender_reaction,
+                                            line_broken_time, equilibrium), line_names, fender_names, attrs)
 
 
 def maxima_dataset(dt, motion, acceleration_sensor, line_tension_max, fender_reaction_max, line_broken_time,
                    equilibrium, line_names, fender_names, attrs) -> xr.Dataset:
     """The output Dataset of a ``record="maxima"`` run (module docstring), as
     :func:`output_dataset`."""
-    tmpl = _output_template(int(motion.shape[0]), float(dt), tuple(line_names), tuple(fender_names), "maxima")
-    ds = tmpl.copy(deep=False)
-    vs = ds.variables
-    for (name, _, _), arr in zip(_MAXIMA_VARS, (motion, acceleration_sensor, line_tension_max, fender_reaction_max,
-                                               line_broken_time, equilibrium)):
-        vs[name].data = arr
-    ds.attrs = attrs
-    return ds
+    return _filled_template("maxima", dt, (motion, acceleration_sensor, line_tension_max, fender_reaction_max,
+                                           line_broken_time, equilibrium), line_names, fender_names, attrs)
 
 
 def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_offset=None,
