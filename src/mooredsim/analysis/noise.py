@@ -55,6 +55,10 @@ def _floor(scores: list[dict], ref: xr.Dataset) -> xr.Dataset:
 
 
 def _leave_one_out(P: np.ndarray, C: np.ndarray, S: np.ndarray, df: float) -> list[dict]:
+    # C-ordered copies (no-ops for C-ordered input): numpy's sums follow the memory
+    # layout, so the floor of the same numbers must not depend on how the caller sliced
+    # them (a loaded zarr store's arrays are not C-ordered)
+    P, C, S = np.ascontiguousarray(P), np.ascontiguousarray(C), np.ascontiguousarray(S)
     n = P.shape[0]
     if n < 2:
         raise ValueError("the noise floor needs model summaries with at least 2 seeds")

@@ -211,12 +211,9 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
                 for k in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
                     out[k][i, j] = sc[k]
                 if noise_every and int(ok.sum()) >= 2 and ci[int(cid)] % noise_every == 0:
-                    # noise_floor_from_summaries' numbers, on the store's own (float32)
-                    # arrays in C order, as that function's .values (the summation order of
-                    # numpy's sums follows the memory layout)
-                    noise_cells[str(h)].append(floor_arrays(np.ascontiguousarray(pdf32[ic, jh, ok]),
-                                                            np.ascontiguousarray(nval[ic, jh, ok]),
-                                                            np.ascontiguousarray(spec32[ic, jh, ok]), df_store))
+                    # noise_floor_from_summaries' numbers, on the store's own (float32) arrays
+                    noise_cells[str(h)].append(floor_arrays(pdf32[ic, jh, ok], nval[ic, jh, ok],
+                                                            spec32[ic, jh, ok], df_store))
     dims2 = ("config", "hour")
     coords = {"config": np.asarray(config_ids, dtype=np.int64), "hour": hour_ids,
               "event": ("hour", meas["event"].values.astype(str)),
