@@ -156,6 +156,17 @@ def static_residual(x, buf, dims, broken, eff_off):
         out[i] = f[i] / scale[i]
 
 
+@numba.njit(cache=True, inline="always")
+def _residual_norms(buf, o):
+    # (squared 2-norm, max norm) of the scaled residual buf[o:o + 6]
+    nr = 0.0
+    rmax = 0.0
+    for i in range(6):
+        nr += buf[o + i] * buf[o + i]
+        rmax = max(rmax, abs(buf[o + i]))
+    return nr, rmax
+
+
 @numba.njit(cache=True)
 def static_newton(x, buf, dims, broken, eff_off, max_iter, r_stop, J, r, b, dx, xt):
     # Damped Newton on static_residual from x (overwritten with the solution): Jacobian
@@ -168,12 +179,9 @@ def static_newton(x, buf, dims, broken, eff_off, max_iter, r_stop, J, r, b, dx, 
     # converged or stalled, 1 singular or non-finite Jacobian, 2 iterations exhausted.
     o = STATIC_OUT
     static_residual(x, buf, dims, broken, eff_off)
-    nr = 0.0
-    rmax = 0.0
+    nr, rmax = _residual_norms(buf, o)
     for i in range(6):
         r[i] = buf[o + i]
-        nr += r[i] * r[i]
-        rmax = max(rmax, abs(r[i]))
     if not np.isfinite(nr):
         return 0, np.inf, 1
     status = 2
@@ -202,9 +210,7 @@ def static_newton(x, buf, dims, broken, eff_off, max_iter, r_stop, J, r, b, dx, 
             for i in range(6):
                 xt[i] = x[i] + alpha * dx[i]
             static_residual(xt, buf, dims, broken, eff_off)
-            nt = 0.0
-            for i in range(6):
-                nt += buf[o + i] * buf[o + i]
+            nt, _ = _residual_norms(buf, o)
             if nt <= nr * (1.0 - 1.0e-4 * alpha):
                 accepted = True
                 break
@@ -213,17 +219,12 @@ def static_newton(x, buf, dims, broken, eff_off, max_iter, r_stop, J, r, b, dx, 
         if not accepted:
             status = 0  # no descent left: the rounding floor (or a kink)
             break
-        nr = 0.0
-        rmax = 0.0
+        nr, rmax = _residual_norms(buf, o)
         for i in range(6):
             x[i] = xt[i]
             r[i] = buf[o + i]
-            nr += r[i] * r[i]
-            rmax = max(rmax, abs(r[i]))
     static_residual(x, buf, dims, broken, eff_off)
-    rmax = 0.0
-    for i in range(6):
-        rmax = max(rmax, abs(buf[o + i]))
+    _, rmax = _residual_norms(buf, o)
     return it, rmax, status
 
 def integrate(n_steps, dt, F_exc, Minv, Chs, x_ref, x0, v0, rad_mode, G, gs,
