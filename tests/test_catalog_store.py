@@ -157,6 +157,17 @@ def test_scores_from_stores_equal_score_from_summaries_and_self_score_is_perfect
                 cells[str(st["hour"].values[jh])].append(
                     noise_floor_from_summaries(st.isel(config=ic, hour=jh, seed=np.array([0, 1]))))
     xr.testing.assert_identical(noise, noise_by_hour(cells, ["E1", "B1"]))
+    # the stage reads the stores without dask: the same tables as from dask-backed stores
+    import mooredsim.catalog.skill as skill_mod
+
+    real_open = skill_mod.open_store
+    skill_mod.open_store = lambda path, dask=True: real_open(path, dask=True)
+    try:
+        skill_dask, noise_dask = score_stores([p1, p2, p3], meas, ANALYSIS, n_noise=3)
+    finally:
+        skill_mod.open_store = real_open
+    xr.testing.assert_identical(skill_dask, skill)
+    xr.testing.assert_identical(noise_dask, noise)
     assert int(noise["n_configs_noise"].sel(hour="E1")) == 3
 
 

@@ -158,7 +158,7 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
     fmax = float(analysis_cfg["f_max_hz"])
     meas = cut_band(measured, fmax)
     hour_ids = [str(h) for h in meas["hour"].values]
-    stores = [open_store(p) for p in store_paths]
+    stores = [open_store(p, dask=False) for p in store_paths]
     config_ids = sorted({int(c) for s in stores for c in s["config"].values})
     if not config_ids:
         raise SkillError("the catalog stores hold no configuration")
