@@ -14,7 +14,7 @@ import pytest
 import scipy.fft
 from scipy import signal
 
-from mooredsim.analysis import spectra
+from mooredsim.analysis import crossings, spectra
 from mooredsim.catalog import jobs
 
 
@@ -74,6 +74,67 @@ def test_welch_is_bit_identical_to_the_numpy_formulation(shape, dt, segment_s, f
     # and the reference is Welch as scipy computes it (to rounding)
     fs, Ss = signal.welch(x, fs=1.0 / dt, nperseg=int(round(segment_s / dt)))
     np.testing.assert_allclose(S, Ss[..., : f.size], rtol=1e-9, atol=1e-12 * Ss.max())
+
+
+def reference_upcrossing(x, dt):
+    """The zero up-crossing kernel as it was before the fused, four-row version, in
+    plain Python (the same IEEE operations): per row, the mean, a stored de-meaned copy
+    ``d`` with its sum of squares and max |d|, then the crossing pass over ``d``."""
+    out = []
+    for row in np.atleast_2d(x):
+        n = row.size
+        m = 0.0
+        for v in row:
+            m += float(v)
+        m /= n
+        d = [float(v) - m for v in row]
+        ss = 0.0
+        amax = 0.0
+        for v in d:
+            ss += v * v
+            amax = max(amax, abs(v))
+        last_sign = next((1 if v > 0 else -1 for v in d if v != 0.0), 0)
+        last_neg, n_cross, t_prev, wmax, wmin = -1, 0, 0.0, 0.0, 0.0
+        waves = []
+        for i, v in enumerate(d):
+            if v < 0.0:
+                last_neg, last_sign = i, -1
+            elif v > 0.0:
+                if last_sign < 0:
+                    j = last_neg
+                    tc = (j + (-d[j]) / (d[j + 1] - d[j])) * dt
+                    if n_cross > 0:
+                        waves.append((wmax - wmin, wmax, -wmin, tc - t_prev))
+                    n_cross += 1
+                    t_prev = tc
+                    wmax = wmin = d[j + 1]
+                    for k in range(j + 2, i + 1):
+                        wmax = max(wmax, d[k])
+                        wmin = min(wmin, d[k])
+                    last_sign = 1
+                    continue
+                last_sign = 1
+            if n_cross > 0:
+                wmax = max(wmax, v)
+                wmin = min(wmin, v)
+        out.append((np.array(waves).reshape(-1, 4), (m, np.sqrt(ss / n), amax)))
+    return out
+
+
+@pytest.mark.parametrize("n_rows", [1, 4, 9])
+def test_upcrossing_kernel_is_bit_identical_to_the_row_by_row_formulation(n_rows):
+    """Every wave and moment of the fused kernel equals the plain two-pass formulation
+    exactly, on drifting wave-like rows and on a quantised row with exact zeros and
+    touches of the mean (rows in groups of four and a remainder)."""
+    x = record(n_rows, (n_rows, 6_001))
+    x[-1] = np.round(np.sin(np.arange(6_001) * 0.37) * 3.0) / 3.0 + 0.25
+    w = crossings.upcrossing_waves(x, 0.2)
+    for c, (waves, moments) in enumerate(reference_upcrossing(x, 0.2)):
+        n = int(w["counts"][c])
+        assert n == waves.shape[0] > 100
+        got = np.column_stack([w["H_PP"][c, :n], w["A_pos"][c, :n], w["A_neg"][c, :n], w["T_ZZ"][c, :n]])
+        np.testing.assert_array_equal(got, waves)
+        assert (w["mean"][c], w["std"][c], w["abs_max"][c]) == moments
 
 
 def test_welch_window_cache_does_not_leak_between_settings():

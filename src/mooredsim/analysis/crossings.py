@@ -41,21 +41,115 @@ from mooredsim.conventions import CHANNEL_NAMES
 PARAMETERS = ("H_PP", "A_ZP", "T_ZZ")
 
 
-@numba.njit(cache=True)
-def _upcrossing_waves(d, dt, hpp, apos, aneg, tzz):
-    """Waves of one de-meaned channel ``d`` (see module docstring).
+@numba.njit(cache=True, inline="always")
+def _row_sum(x, c):
+    """Σ_i x[c, i], summed in index order."""
+    m = 0.0
+    for i in range(x.shape[1]):
+        m += x[c, i]
+    return m
 
-    Writes per-wave H_PP, A⁺, A⁻, T_ZZ into the preallocated output arrays (length
-    ≥ len(d) // 2 + 1) and returns the number of complete waves.  Pure, deterministic.
+
+@numba.njit(cache=True)
+def _moments(x, moments):
+    """``moments[c]`` = (mean, standard deviation (ddof 0), max |x − mean|) of each row
+    of ``x`` (channel, time, C-ordered).
+
+    Each sum is taken in index order (``m += x_i``; ``s += d_i²`` with
+    ``d_i = x_i − mean``), as a plain loop over one row would; four rows advance
+    together, so that the four independent sums overlap instead of each waiting for
+    the latency of its previous addition.  The numbers are those of the row-by-row
+    loops, to the last bit.
     """
-    n = d.shape[0]
+    n_ch, n = x.shape
+    c = 0
+    while c + 4 <= n_ch:
+        m0 = 0.0
+        m1 = 0.0
+        m2 = 0.0
+        m3 = 0.0
+        for i in range(n):
+            m0 += x[c, i]
+            m1 += x[c + 1, i]
+            m2 += x[c + 2, i]
+            m3 += x[c + 3, i]
+        m0 /= n
+        m1 /= n
+        m2 /= n
+        m3 /= n
+        s0 = 0.0
+        s1 = 0.0
+        s2 = 0.0
+        s3 = 0.0
+        a0 = 0.0
+        a1 = 0.0
+        a2 = 0.0
+        a3 = 0.0
+        for i in range(n):
+            v0 = x[c, i] - m0
+            v1 = x[c + 1, i] - m1
+            v2 = x[c + 2, i] - m2
+            v3 = x[c + 3, i] - m3
+            s0 += v0 * v0
+            s1 += v1 * v1
+            s2 += v2 * v2
+            s3 += v3 * v3
+            if abs(v0) > a0:
+                a0 = abs(v0)
+            if abs(v1) > a1:
+                a1 = abs(v1)
+            if abs(v2) > a2:
+                a2 = abs(v2)
+            if abs(v3) > a3:
+                a3 = abs(v3)
+        moments[c, 0] = m0
+        moments[c + 1, 0] = m1
+        moments[c + 2, 0] = m2
+        moments[c + 3, 0] = m3
+        moments[c, 1] = np.sqrt(s0 / n)
+        moments[c + 1, 1] = np.sqrt(s1 / n)
+        moments[c + 2, 1] = np.sqrt(s2 / n)
+        moments[c + 3, 1] = np.sqrt(s3 / n)
+        moments[c, 2] = a0
+        moments[c + 1, 2] = a1
+        moments[c + 2, 2] = a2
+        moments[c + 3, 2] = a3
+        c += 4
+    while c < n_ch:
+        m = _row_sum(x, c) / n
+        ss = 0.0
+        amax = 0.0
+        for i in range(n):
+            v = x[c, i] - m
+            ss += v * v
+            if abs(v) > amax:
+                amax = abs(v)
+        moments[c, 0] = m
+        moments[c, 1] = np.sqrt(ss / n)
+        moments[c, 2] = amax
+        c += 1
+
+
+@numba.njit(cache=True)
+def _upcrossing_row(x, c, m, dt, hpp, apos, aneg, tzz):
+    """Waves of row ``c`` of ``x`` (channel, time) about its mean ``m`` (see module
+    docstring).
+
+    Writes per-wave H_PP, A⁺, A⁻, T_ZZ into the preallocated output rows (length
+    ≥ n_time // 2 + 1) and returns the number of complete waves.  The de-meaned value
+    ``d_i = x[c, i] − m`` is formed where it is used (one rounding, the same number at
+    every use): no de-meaned copy of the row is stored.  Pure, deterministic.
+    """
+    row = x[c]
+    n = row.shape[0]
     # sign of the last non-zero sample; start with the first non-zero one
     last_sign = 0
     for i in range(n):
-        if d[i] > 0.0:
+        v = row[i] - m
+        if v > 0.0:
             last_sign = 1
             break
-        if d[i] < 0.0:
+        if v < 0.0:
             last_sign = -1
             break
     last_neg = -1
@@ -65,15 +159,15 @@ def _upcrossing_waves(d, dt, hpp, apos, aneg, tzz):
     wmin = 0.0
     nw = 0
     for i in range(n):
-        v = d[i]
+        v = row[i] - m
         if v < 0.0:
             last_neg = i
             last_sign = -1
         elif v > 0.0:
             if last_sign < 0:
                 j = last_neg
-                dj = d[j]
-                dk = d[j + 1]
+                dj = row[j] - m
+                dk = row[j + 1] - m
                 tc = (j + (-dj) / (dk - dj)) * dt
                 if n_cross > 0:
                     # close the wave: its samples are (previous crossing, j]
@@ -85,47 +179,31 @@ def _upcrossing_waves(d, dt, hpp, apos, aneg, tzz):
                 n_cross += 1
                 t_prev = tc
                 # the new wave starts at sample j + 1
-                wmax = d[j + 1]
-                wmin = d[j + 1]
+                wmax = dk
+                wmin = dk
                 for k in range(j + 2, i + 1):
-                    if d[k] > wmax:
-                        wmax = d[k]
-                    if d[k] < wmin:
-                        wmin = d[k]
+                    dd = row[k] - m
+                    if dd > wmax:
+                        wmax = dd
+                    if dd < wmin:
+                        wmin = dd
                 last_sign = 1
                 continue
             last_sign = 1
-        if n_cross > 0:
-            if v > wmax:
-                wmax = v
-            if v < wmin:
-                wmin = v
+        # (selects, not branches: a rising or falling stretch would make branches on
+        # the running extremes hard to predict)
+        wmax = v if v > wmax else wmax
+        wmin = v if v < wmin else wmin
     return nw
 
 
 @numba.njit(cache=True)
 def _upcrossing_all(x, dt, hpp, apos, aneg, tzz, counts, moments):
-    """Run :func:`_upcrossing_waves` on each row of ``x`` (channel, time) about its mean;
-    ``moments[c]`` receives (mean, standard deviation (ddof 0), max |x − mean|)."""
-    n = x.shape[1]
+    """:func:`_moments` of ``x`` (channel, time, C-ordered), then
+    :func:`_upcrossing_row` of each row about its mean."""
+    _moments(x, moments)
     for c in range(x.shape[0]):
-        m = 0.0
-        for i in range(n):
-            m += x[c, i]
-        m /= n
-        d = np.empty(n)
-        ss = 0.0
-        amax = 0.0
-        for i in range(n):
-            v = x[c, i] - m
-            d[i] = v
-            ss += v * v
-            if abs(v) > amax:
-                amax = abs(v)
-        moments[c, 0] = m
-        moments[c, 1] = np.sqrt(ss / n)
-        moments[c, 2] = amax
-        counts[c] = _upcrossing_waves(d, dt, hpp[c], apos[c], aneg[c], tzz[c])
+        counts[c] = _upcrossing_row(x, c, moments[c, 0], dt, hpp[c], apos[c], aneg[c], tzz[c])
 
 
 def record_dt(record) -> float:

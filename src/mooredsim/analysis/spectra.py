@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-import scipy.fft
 import xarray as xr
 
 from mooredsim.analysis.crossings import check_record, record_dt
@@ -61,19 +60,27 @@ def _window_segments(row, win, n_seg, h, segs):
 
 
 @numba.njit(cache=True)
-def _mean_power(spec, out):
-    """``out[k] = mean over segments s of |spec[s, k]|²`` (real² + imag²), summed over
-    the segments in order and divided by their number: the operations of
-    ``(spec.real ** 2 + spec.imag ** 2).mean(axis=0)`` (numpy reduces the outer axis
-    of a C-ordered array row by row), without its three temporaries."""
-    n_seg, nk = spec.shape
-    for k in range(nk):
+def _mean_power(spec, k_max, seg_mean, w_fft, out):
+    """``out[k] = mean over segments s of |spec[s, k] − seg_mean[s] w_fft[k]|²``
+    (real² + imag²) for ``k ≤ k_max``: the constant detrend by linearity and the mean
+    power of the retained bins, summed over the segments in order and divided by their
+    number.  The operations of ``spec = spec[:, :k_max + 1] - seg_mean[:, None] * w_fft``
+    then ``(spec.real ** 2 + spec.imag ** 2).mean(axis=0)`` (numpy reduces the outer
+    axis of a C-ordered array row by row; the real × complex product's parts are
+    ``m·Re w`` and ``m·Im w``, up to the sign of a zero, which squaring removes), without
+    their temporaries."""
+    n_seg = spec.shape[0]
+    for k in range(k_max + 1):
         out[k] = 0.0
     for s in range(n_seg):
-        for k in range(nk):
+        m = seg_mean[s]
+        for k in range(k_max + 1):
             c = spec[s, k]
-            out[k] += c.real * c.real + c.imag * c.imag
-    for k in range(nk):
+            w = w_fft[k]
+            re = c.real - m * w.real
+            im = c.imag - m * w.imag
+            out[k] += re * re + im * im
+    for k in range(k_max + 1):
         out[k] = out[k] / n_seg
 
 
@@ -87,7 +94,7 @@ def _window(nper: int, k_max: int):
     if key not in _WINDOWS:
         # periodic Hann window (scipy.signal.get_window("hann", n))
         win = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(nper) / nper)
-        _WINDOWS[key] = (win, scipy.fft.rfft(win)[: k_max + 1], float(np.sum(win ** 2)))
+        _WINDOWS[key] = (win, np.fft.rfft(win)[: k_max + 1], float(np.sum(win ** 2)))
     return _WINDOWS[key]
 
 
@@ -99,8 +106,10 @@ def welch_spectra(x: np.ndarray, dt: float, segment_s: float, f_max_hz: float):
     ``f ≤ f_max_hz``, where ``n = segment_s / dt``.
 
     Even ``n`` (the catalog's case): per row, the windowed segments are written by one
-    numba pass (:func:`_window_segments`), transformed by one ``scipy.fft.rfft`` call,
-    the constant detrend applied by linearity and the mean power formed by
+    numba pass (:func:`_window_segments`), transformed by one ``numpy.fft.rfft`` call
+    into a buffer reused across rows (numpy's pocketfft, bit-identical to
+    ``scipy.fft.rfft`` on these lengths, tested), the constant detrend applied by
+    linearity and the mean power of the kept bins formed in one pass by
     :func:`_mean_power` — the same floating-point operations in the same order as the
     numpy formulation it replaced, so bit-identical to it (tested).
     """
@@ -125,19 +134,19 @@ def welch_spectra(x: np.ndarray, dt: float, segment_s: float, f_max_hz: float):
         # samples; one row at a time keeps the segments in cache.
         h = nper // 2
         segs = np.empty((n_seg, nper))
+        spec = np.empty((n_seg, h + 1), dtype=np.complex128)
         for r in range(xf.shape[0]):
             row = np.ascontiguousarray(xf[r])
             _window_segments(row, win, n_seg, h, segs)
             bsum = row[: (n_seg + 1) * h].reshape(n_seg + 1, h).sum(axis=-1)
             seg_mean = (bsum[:-1] + bsum[1:]) / nper
             # constant detrend by linearity: FFT((s - mean) w) = FFT(s w) - mean FFT(w)
-            spec = scipy.fft.rfft(segs, axis=-1)[:, : k_max + 1]
-            spec -= seg_mean[:, None] * w_fft
-            _mean_power(spec, power[r])
+            np.fft.rfft(segs, axis=-1, out=spec)
+            _mean_power(spec, k_max, seg_mean, w_fft, power[r])
     else:
         for r in range(xf.shape[0]):
             raw = np.lib.stride_tricks.sliding_window_view(xf[r], nper)[::step][:n_seg]
-            spec = scipy.fft.rfft(raw * win, axis=-1)[:, : k_max + 1]
+            spec = np.fft.rfft(raw * win, axis=-1)[:, : k_max + 1]
             spec -= raw.mean(axis=-1)[:, None] * w_fft
             power[r] = (spec.real ** 2 + spec.imag ** 2).mean(axis=0)
     power = power.reshape(*lead, k_max + 1)
