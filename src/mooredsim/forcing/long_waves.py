@@ -54,7 +54,6 @@ from __future__ import annotations
 
 import numba
 import numpy as np
-import scipy.fft
 
 from ..conventions import nautical_to_beta
 from . import spectra as _sp
@@ -75,6 +74,7 @@ def lhs_coefficient(omega, depth: float, g: float = 9.81):
 
 def _bound_coefficients(wf: "_syn.WaveField", f_max_hz: float):
     """(bins m, complex coefficients c_m) with η_b(t) = Re Σ c_m e^{−iΩ_m t}."""
+    import scipy.fft  # lazy: a catalog job imports no scipy
     w = lhs_coefficient(wf.omega, wf.depth, wf.g)
     c = wf._shift(wf.complex_amplitude * np.sqrt(w))
     y = np.zeros(wf.n_fft, dtype=complex)
@@ -88,6 +88,7 @@ def _bound_coefficients(wf: "_syn.WaveField", f_max_hz: float):
 
 
 def _series(m, coeff, n_fft: int, n_time: int):
+    import scipy.fft  # lazy: a catalog job imports no scipy
     coeff = np.asarray(coeff)
     y = np.zeros((n_fft // 2 + 1,) + coeff.shape[1:], dtype=complex)
     y[m] = np.conj(coeff) * (n_fft / 2.0)

@@ -35,7 +35,6 @@ import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.fft
 
 from ..conventions import DOFS
 from . import spectra as _sp
@@ -101,6 +100,7 @@ class WaveField:
 
     def real_series(self, coeff) -> np.ndarray:
         """Re Σ_j c_j e^{−iω_j t} on the time grid; ``coeff`` (n_comp,) or (n_comp, m)."""
+        import scipy.fft  # lazy: a catalog job imports no scipy
         c = self._shift(coeff)
         shape = (self.n_fft // 2 + 1,) + c.shape[1:]
         y = np.zeros(shape, dtype=complex)
@@ -109,6 +109,7 @@ class WaveField:
 
     def complex_series(self, coeff) -> np.ndarray:
         """Σ_j c_j e^{−iω_j t} (complex) on the time grid; ``coeff`` (n_comp,) or (n_comp, m)."""
+        import scipy.fft  # lazy: a catalog job imports no scipy
         c = self._shift(coeff)
         y = np.zeros((self.n_fft,) + c.shape[1:], dtype=complex)
         y[self.index] = c
@@ -141,6 +142,7 @@ def build_wave_field(parts, time, rng: np.random.Generator, *, f_max_hz: float,
     rescales the amplitudes so that Σ a_j²/2 = band_m0 (a band-limited Hm0).  Draw
     order from ``rng``: phases, partition choice, direction deviates.
     """
+    import scipy.fft  # lazy: a catalog job imports no scipy
     t0, dt, n_time = time_grid(time)
     n_fft = scipy.fft.next_fast_len(n_time, real=True)
     if n_fft % 2:

@@ -41,7 +41,6 @@ moored ship (≪ 0.1 rad) changes γ negligibly, and the ship's velocity (≪ U)
 from __future__ import annotations
 
 import numpy as np
-import scipy.fft
 
 from ..conventions import nautical_to_beta
 
@@ -105,6 +104,7 @@ def gust_series(time, u10: float, rng: np.random.Generator, spectrum: str = "dav
     Components f_j = j/(n_fft dt), 1 ≤ j < n_fft/2 (and f_j ≤ ``f_max_hz`` if given),
     amplitudes √(2 S Δf), uniform random phases from ``rng``.
     """
+    import scipy.fft  # lazy: a catalog job imports no scipy
     from .synthesis import time_grid
     t0, dt, n = time_grid(time)
     n_fft = scipy.fft.next_fast_len(n, real=True)
