@@ -157,18 +157,54 @@ def test_scores_from_stores_equal_score_from_summaries_and_self_score_is_perfect
                 cells[str(st["hour"].values[jh])].append(
                     noise_floor_from_summaries(st.isel(config=ic, hour=jh, seed=np.array([0, 1]))))
     xr.testing.assert_identical(noise, noise_by_hour(cells, ["E1", "B1"]))
-    # the stage reads the stores without dask: the same tables as from dask-backed stores
-    import mooredsim.catalog.skill as skill_mod
+    # the batched scoring equals the one-cell scorer (score_arrays) on every cell, to the
+    # last bit, and the stage's zarr reads equal the xarray-decoded store
+    from mooredsim.catalog.skill import score_arrays
+    from mooredsim.catalog.store import read_store_arrays
 
-    real_open = skill_mod.open_store
-    skill_mod.open_store = lambda path, dask=True: real_open(path, dask=True)
-    try:
-        skill_dask, noise_dask = score_stores([p1, p2, p3], meas, ANALYSIS, n_noise=3)
-    finally:
-        skill_mod.open_store = real_open
-    xr.testing.assert_identical(skill_dask, skill)
-    xr.testing.assert_identical(noise_dask, noise)
+    m = cut_band(meas, ANALYSIS["f_max_hz"])
+    for p in (p1, p2, p3):
+        arrays, dims, _ = read_store_arrays(p, ("config", "hour", "pdf", "n_values", "spectrum", "failed"))
+        st = cut_band(open_store(p)[["pdf", "n_values", "spectrum", "failed"]].load(), ANALYSIS["f_max_hz"])
+        for name in ("pdf", "n_values", "failed"):
+            np.testing.assert_array_equal(arrays[name], st[name].values)
+        assert dims["spectrum"] == st["spectrum"].dims
+        for jh, h in enumerate(st["hour"].values):
+            mh = m.sel(hour=h)
+            q, qn, y = (np.ascontiguousarray(mh[v].values) for v in ("pdf", "n_values", "spectrum"))
+            for ic, cid in enumerate(st["config"].values):
+                one = score_arrays(st["pdf"].values[ic, jh].astype(float), st["n_values"].values[ic, jh],
+                                   np.ascontiguousarray(st["spectrum"].values[ic, jh]).astype(float), q, qn, y,
+                                   float(mh["f"].values[1] - mh["f"].values[0]))
+                cell = skill.sel(config=cid, hour=h)
+                for k in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
+                    np.testing.assert_array_equal(cell[k].values, one[k], err_msg=f"{p.name} {cid} {h} {k}")
     assert int(noise["n_configs_noise"].sel(hour="E1")) == 3
+
+
+def test_a_cell_with_a_failed_seed_is_scored_on_its_good_seeds(tmp_path):
+    """Configuration 1 lost seed 23 at E1: that cell is scored alone on seed 11
+    (n_seeds 1, the one-cell scorer's numbers), the cells around it together with all
+    their seeds; every seed of configuration 0 at B1 failed: no score there."""
+    from mooredsim.catalog.skill import score_arrays
+
+    p = _store(tmp_path, "c000", [0, 1, 2], scale_of=lambda c: 1.0 + 0.3 * c,
+               fail={(1, "E1", 23), (0, "B1", 11), (0, "B1", 23)})
+    meas = _measured({"E1": 5, "B1": 6})
+    skill, _ = score_stores([p], meas, ANALYSIS, n_noise=3)
+    assert skill["n_seeds"].sel(hour="E1").values.tolist() == [2, 1, 2]
+    assert skill["n_seeds"].sel(hour="B1").values.tolist() == [0, 2, 2]
+    assert np.isnan(float(skill["joint_bha"].sel(config=0, hour="B1")))
+    st = cut_band(open_store(p)[["pdf", "n_values", "spectrum"]].load(), ANALYSIS["f_max_hz"])
+    m = cut_band(meas, ANALYSIS["f_max_hz"]).sel(hour="E1")
+    q, qn, y = (np.ascontiguousarray(m[v].values) for v in ("pdf", "n_values", "spectrum"))
+    df = float(m["f"].values[1] - m["f"].values[0])
+    for cid, seeds in ((1, [0]), (2, [0, 1])):
+        cell = st.sel(config=cid, hour="E1").isel(seed=seeds)
+        one = score_arrays(cell["pdf"].values.astype(float), cell["n_values"].values,
+                           np.ascontiguousarray(cell["spectrum"].values).astype(float), q, qn, y, df)
+        for k in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
+            np.testing.assert_array_equal(skill[k].sel(config=cid, hour="E1").values, one[k], err_msg=f"{cid} {k}")
 
 
 def test_skill_refuses_a_band_beyond_the_store_and_hours_without_measurement(tmp_path):

@@ -44,6 +44,9 @@ log = logging.getLogger("mooredsim.catalog")
 
 JOINT = {"joint_bha": "bha_joint", "joint_nrmse": "nrmse_joint", "joint_corr": "corr_joint"}
 SUMMARY_VARS = ("pdf", "n_values", "spectrum")
+#: the layout of the store variables the stage reads (docs/catalog.md, store layout)
+STORE_DIMS = {"pdf": ("config", "hour", "seed", "series", "bin"), "n_values": ("config", "hour", "seed", "series"),
+              "spectrum": ("config", "hour", "seed", "channel", "f"), "failed": ("config", "hour", "seed")}
 
 
 class SkillError(ValueError):
@@ -145,21 +148,90 @@ def _check_against_reference(fast: dict, ref: xr.Dataset, path, cid, hour, tol: 
                              f"mooredsim.analysis.skill.score_from_summaries ({b})")
 
 
+def score_cells(pdf, n_values, spectrum, q, q_n, y, df: float) -> dict:
+    """:func:`score_arrays` for a stack of cells: the same operations on arrays with one
+    leading cell axis (``pdf`` (cell, seed, series, bin), ``n_values`` (cell, seed,
+    series), ``spectrum`` (cell, seed, channel, f); the measured ``q`` (cell, series,
+    bin), ``q_n`` (cell, series), ``y`` (cell, channel, f)), every cell with the same
+    number of seeds.
+
+    Every reduction runs over the same axis, in the same order, as in the one-cell
+    functions (sums over bins and frequencies along the contiguous last axis, where
+    numpy's pairwise summation is per row; means over seeds element by element; the
+    joint metrics over each cell's 9 × n_f values, C-ordered), so each cell's numbers
+    equal :func:`score_arrays`' to the last bit (tested on the study case's stores).
+    """
+    has = (n_values > 0).astype(float)  # (cell, seed, series)
+    n_has = has.sum(axis=1)
+    summed = np.einsum("cks,cksb->csb", has, pdf)
+    p_mean = np.divide(summed, n_has[..., None], out=np.zeros_like(summed), where=n_has[..., None] > 0)
+    bha = np.where(q_n == 0, np.nan, np.sqrt(p_mean * q).sum(axis=-1))
+    # numpy.nanmean's operations (NaN replaced by 0, summed, divided by the count)
+    defined = ~np.isnan(bha)
+    n_def = defined.sum(axis=-1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        joint_bha = np.where(n_def > 0, np.where(defined, bha, 0.0).sum(axis=-1) / n_def, np.nan)
+    x = spectrum.mean(axis=1)  # (cell, channel, f)
+    area_x = x.sum(axis=-1, keepdims=True) * df
+    area_y = y.sum(axis=-1, keepdims=True) * df
+    xu = np.divide(x, area_x, out=np.zeros_like(x), where=area_x > 0)
+    yu = np.divide(y, area_y, out=np.zeros_like(y), where=area_y > 0)
+    safe = np.where(area_y > 0, area_y, 1.0)
+    xs, ys = x / safe, y / safe
+    n = x.shape[0]
+
+    def corr(a, b):
+        bbar = b.mean(axis=-1, keepdims=True)
+        num = ((a - bbar) ** 2).sum(axis=-1)
+        den = ((b - a) ** 2).sum(axis=-1) + num
+        return np.sqrt(np.divide(num, den, out=np.full(num.shape, np.nan), where=den > 0))
+
+    return {"bha": bha, "joint_bha": joint_bha,
+            "nrmse": np.sqrt(((xu - yu) ** 2).mean(axis=-1)),
+            "joint_nrmse": np.sqrt(((xu.reshape(n, -1) - yu.reshape(n, -1)) ** 2).mean(axis=-1)),
+            "corr": corr(x, y), "joint_corr": corr(xs.reshape(n, -1), ys.reshape(n, -1))}
+
+
+def _check_store_compatible(path, f, series, bin_width, n_bins, meas: xr.Dataset) -> None:
+    """A store's spectral frequencies and PDF bins are the measured summaries' (the
+    checks of :func:`mooredsim.analysis.skill.score_from_summaries`, on the arrays)."""
+    fm = meas["f"].values
+    if f.shape != fm.shape or not np.allclose(f, fm, rtol=1e-9, atol=0):
+        raise SkillError(f"store {path} and the measured summaries have different spectral frequencies "
+                         f"({f.size} bins up to {f[-1]:.4g} Hz vs {fm.size} up to {fm[-1]:.4g} Hz): "
+                         "use the same analysis.segment_s and f_max_hz")
+    if [str(v) for v in series] != [str(v) for v in meas["series"].values]:
+        raise SkillError(f"store {path}: series are {list(series)}; expected {list(meas['series'].values)}")
+    wm = meas["bin_width"].values
+    if n_bins != meas.sizes["bin"] or not np.allclose(bin_width, wm, rtol=1e-12):
+        raise SkillError(f"store {path} and the measured summaries have PDFs on different bins: "
+                         "use the same analysis bin widths and pdf_n_bins")
+
+
 def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noise: int = 8):
     """Score every (configuration, hour) of the stores against ``measured``.
 
     Returns ``(skill, noise)``: the skill Dataset (module docstring), over the union of
     the stores' configurations and the measured hours, and the per-hour noise floor
     Dataset (``<metric>_noise_mean``, ``<metric>_noise_std`` over ``hour``).
+
+    Each store is read with zarr directly (:func:`mooredsim.catalog.store.
+    read_store_arrays`) and its cells whose seeds all ran are scored together
+    (:func:`score_cells`, per hour); a cell with a failed seed is scored alone on its
+    good seeds (:func:`score_arrays`).  The first cell of the first store is also scored
+    by the analysis package's own :func:`mooredsim.analysis.skill.score_from_summaries`
+    on the store opened by xarray, and must agree.
     """
     from mooredsim.analysis.noise import floor_arrays
     from mooredsim.analysis.skill import score_from_summaries
+    from mooredsim.catalog.store import read_store_arrays
 
     fmax = float(analysis_cfg["f_max_hz"])
     meas = cut_band(measured, fmax)
     hour_ids = [str(h) for h in meas["hour"].values]
-    stores = [open_store(p, dask=False) for p in store_paths]
-    config_ids = sorted({int(c) for s in stores for c in s["config"].values})
+    store_paths = list(store_paths)
+    heads = [read_store_arrays(p, ("config", "hour"))[0] for p in store_paths]
+    config_ids = sorted({int(c) for head in heads for c in head["config"]})
     if not config_ids:
         raise SkillError("the catalog stores hold no configuration")
     series = meas["series"].values
@@ -167,53 +239,89 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
     out = _empty_scores(config_ids, hour_ids, series, channels)
     ci = {c: i for i, c in enumerate(config_ids)}
     hi = {h: i for i, h in enumerate(hour_ids)}
+    # the measured summaries per hour, once: (hour, series, bin), (hour, series),
+    # (hour, channel, f), C-ordered (numpy's sums follow the memory layout; the band
+    # cut leaves the netCDF's spectra strided)
+    m_pdf = np.ascontiguousarray(meas["pdf"].transpose("hour", "series", "bin").values)
+    m_n = np.ascontiguousarray(meas["n_values"].transpose("hour", "series").values)
+    m_spec = np.ascontiguousarray(meas["spectrum"].transpose("hour", "channel", "f").values)
+    f_meas = meas["f"].values
+    df = float(f_meas[1] - f_meas[0])
     noise_cells: dict[str, list] = {h: [] for h in hour_ids}
-    n_cells = sum(s.sizes["config"] * s.sizes["hour"] for s in stores)
-    progress = Progress(n_cells, "skill", log)
+    progress = Progress(sum(len(h["config"]) * len(h["hour"]) for h in heads), "skill", log)
+    names = ("config", "hour", "f", "series", "bin_width", "failed") + SUMMARY_VARS
     noise_every = max(1, len(config_ids) // n_noise) if n_noise > 0 else 0  # 0: no noise floor
-    for path, st in zip(store_paths, stores):
-        if st.sizes["config"] == 0:
+    checked = False
+    for path, head in zip(store_paths, heads):
+        if len(head["config"]) == 0:
             continue
-        if not int(st.attrs.get("has_summaries", 1)):
+        arrays, dims, attrs = read_store_arrays(path, names)
+        for name, want in STORE_DIMS.items():
+            if dims[name] != want:
+                raise SkillError(f"store {path}: variable {name!r} has dims {dims[name]}; expected {want}")
+        store_hours = [str(h) for h in arrays["hour"]]
+        n_here = len(arrays["config"]) * len(store_hours)
+        if not int(attrs.get("has_summaries", 1)):
             log.warning("store %s: every run failed; no summaries", path)
-            progress.step(st.sizes["config"] * st.sizes["hour"])
+            progress.step(n_here)
             continue
-        unknown = [h for h in st["hour"].values if str(h) not in hi]
+        unknown = [h for h in store_hours if h not in hi]
         if unknown:
             raise SkillError(f"store {path}: hours {unknown} have no measured summary")
-        st = cut_band(st[list(SUMMARY_VARS) + ["failed"]].load(), fmax)
-        pdf32, spec32 = st["pdf"].values, st["spectrum"].values
+        if fmax > STORE_F_MAX_HZ:
+            raise SkillError(f"analysis.f_max_hz = {fmax} Hz exceeds the stored band ({STORE_F_MAX_HZ} Hz)")
+        band = np.nonzero(arrays["f"] <= fmax + 1e-12)[0]
+        f_store = arrays["f"][band]
+        _check_store_compatible(path, f_store, arrays["series"], arrays["bin_width"], arrays["pdf"].shape[-1], meas)
+        pdf32 = arrays["pdf"]
+        spec32 = np.ascontiguousarray(arrays["spectrum"][..., band])
+        nval = arrays["n_values"]
         pdf = pdf32.astype(np.float64)
-        nval = st["n_values"].values
         spec = spec32.astype(np.float64)
-        f_store = st["f"].values
         df_store = float(f_store[1] - f_store[0])
-        failed = st["failed"].values
-        checked = False
-        for jh, h in enumerate(st["hour"].values):
-            m = meas.sel(hour=h)
-            q, qn, y = m["pdf"].values, m["n_values"].values, m["spectrum"].values
-            df = float(m["f"].values[1] - m["f"].values[0])
-            for ic, cid in enumerate(st["config"].values):
+        failed = arrays["failed"]
+        cids = [int(c) for c in arrays["config"]]
+        rows = np.array([ci[c] for c in cids])
+        for jh, h in enumerate(store_hours):
+            j = hi[h]
+            q, qn, y = m_pdf[j], m_n[j], m_spec[j]
+            full = ~failed[:, jh].any(axis=-1)  # configurations whose seeds all ran
+            if full.any():
+                k = np.nonzero(full)[0]
+                nk = k.size
+                sc = score_cells(pdf[k, jh], nval[k, jh], spec[k, jh], np.broadcast_to(q, (nk,) + q.shape),
+                                 np.broadcast_to(qn, (nk,) + qn.shape), np.broadcast_to(y, (nk,) + y.shape), df)
+                out["n_seeds"][rows[k], j] = failed.shape[2]
+                for key in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
+                    out[key][rows[k], j] = sc[key]
+            for ic in np.nonzero(~full)[0]:
                 ok = ~failed[ic, jh]
-                i, j = ci[int(cid)], hi[str(h)]
-                progress.step()
                 if not ok.any():
                     continue
                 sc = score_arrays(pdf[ic, jh, ok], nval[ic, jh, ok], spec[ic, jh, ok], q, qn, y, df)
-                if not checked:
-                    # the first cell of each store through the analysis package's own
-                    # scorer: the fast path must agree (and the summaries be compatible)
-                    model = st.isel(config=ic, hour=jh, seed=np.nonzero(ok)[0])
-                    _check_against_reference(sc, score_from_summaries(model, m), path, cid, h)
-                    checked = True
-                out["n_seeds"][i, j] = int(ok.sum())
-                for k in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
-                    out[k][i, j] = sc[k]
-                if noise_every and int(ok.sum()) >= 2 and ci[int(cid)] % noise_every == 0:
+                out["n_seeds"][rows[ic], j] = int(ok.sum())
+                for key in ("joint_bha", "joint_nrmse", "joint_corr", "bha", "nrmse", "corr"):
+                    out[key][rows[ic], j] = sc[key]
+            for ic, cid in enumerate(cids):
+                ok = ~failed[ic, jh]
+                if noise_every and int(ok.sum()) >= 2 and ci[cid] % noise_every == 0:
                     # noise_floor_from_summaries' numbers, on the store's own (float32) arrays
-                    noise_cells[str(h)].append(floor_arrays(pdf32[ic, jh, ok], nval[ic, jh, ok],
-                                                            spec32[ic, jh, ok], df_store))
+                    noise_cells[h].append(floor_arrays(pdf32[ic, jh, ok], nval[ic, jh, ok],
+                                                       spec32[ic, jh, ok], df_store))
+            progress.step(len(cids))
+        if not checked:
+            # one cell through the analysis package's own scorer on the xarray-opened
+            # store: the fast path must agree
+            ic, jh = next(((a, b) for b in range(len(store_hours)) for a in range(len(cids))
+                           if (~failed[a, b]).any()), (None, None))
+            if ic is not None:
+                ok = np.nonzero(~failed[ic, jh])[0]
+                model = cut_band(open_store(path, dask=False)[list(SUMMARY_VARS)].isel(config=ic, hour=jh, seed=ok),
+                                 fmax).load()
+                fast = {k: out[k][rows[ic], hi[store_hours[jh]]] for k in JOINT}
+                _check_against_reference(fast, score_from_summaries(model, meas.sel(hour=store_hours[jh])),
+                                         path, cids[ic], store_hours[jh])
+                checked = True
     dims2 = ("config", "hour")
     coords = {"config": np.asarray(config_ids, dtype=np.int64), "hour": hour_ids,
               "event": ("hour", meas["event"].values.astype(str)),

@@ -270,6 +270,47 @@ def open_store(path, *, dask: bool = True) -> xr.Dataset:
     return xr.open_zarr(path, consolidated=True, chunks=None)
 
 
+#: zarr/CF attributes that make xarray's decoded values differ from the raw array
+_CF_ENCODING_ATTRS = ("scale_factor", "add_offset", "_FillValue", "missing_value", "calendar")
+
+
+def read_store_arrays(path, names) -> tuple[dict[str, np.ndarray], dict[str, tuple], dict]:
+    """``({name: array}, {name: dims}, attrs)`` of a job's store: the variables ``names``
+    read with zarr directly, without building the xarray Dataset.
+
+    The values are those of ``open_store(path)[name].values`` (tested): the stores hold
+    plain float32/int64/bool/string arrays whose fill value is NaN (floats) or none, so
+    xarray's decoding changes nothing.  An array carrying any other encoding (a CF
+    ``scale_factor``, a non-NaN fill value, …) is refused with :class:`StoreError` naming
+    it, rather than read raw.  About half the time of ``xr.open_zarr(...).load()`` per
+    store (the skill stage reads every store).
+    """
+    import zarr
+
+    path = Path(path)
+    if not path.exists():
+        raise StoreError(f"catalog store {path} does not exist")
+    try:
+        g = zarr.open_group(str(path), mode="r", use_consolidated=True)
+    except Exception as e:  # noqa: BLE001 — zarr raises several types for a damaged store
+        raise StoreError(f"catalog store {path}: not a readable zarr store ({e})") from None
+    out, dims = {}, {}
+    for name in names:
+        if name not in g:
+            raise StoreError(f"catalog store {path} has no variable {name!r}")
+        a = g[name]
+        bad = [k for k in _CF_ENCODING_ATTRS if k in a.attrs]
+        fill = a.fill_value
+        if fill is not None and not (isinstance(fill, (float, np.floating)) and np.isnan(fill)):
+            bad.append(f"fill value {fill!r}")
+        if bad:
+            raise StoreError(f"catalog store {path}: variable {name!r} is encoded ({', '.join(map(str, bad))}); "
+                             "read it with open_store")
+        out[name] = a[...]
+        dims[name] = tuple(a.attrs.get("_ARRAY_DIMENSIONS", ()))
+    return out, dims, dict(g.attrs)
+
+
 def store_size_bytes(path) -> int:
     """Bytes on disk of a store directory."""
     return sum(p.stat().st_size for p in Path(path).rglob("*") if p.is_file())
