@@ -257,33 +257,3 @@ def test_the_excitation_index_refuses_a_missing_hour_file_or_version(setup, tmp_
                                  forcing_index="index.json")
     one = setup["plan"].job_inputs("all", hydro="h.nc", tables=[], members="m.csv", forcing_index="index.json")
     assert one == {"hydro": "h.nc", "tables": [], "forcing_index": "index.json"}
-
-
-def test_a_catalog_job_runs_without_scipy_and_writes_the_same_store(setup, tmp_path):
-    """A catalog job fed stored excitation needs no scipy (its import cost ≈ 0.3 s CPU per
-    job, docs/catalog.md): the same job in a fresh interpreter where ``import scipy``
-    fails writes a store equal, variable for variable, to the one written here."""
-    import pickle
-    import subprocess
-    import sys
-
-    cfg, plan, hours, files = setup["cfg"], setup["plan"], setup["hours"], setup["files"]
-    rows = [plan.rows[310]]
-    args = {"cfg": cfg, "rows": rows, "hours": hours, "hydro": str(setup["hydro"]),
-            "files": [str(files[h["hour_id"]]) for h in hours], "out": str(tmp_path / "b.zarr")}
-    (tmp_path / "args.pkl").write_bytes(pickle.dumps(args))
-    code = ("import pickle, sys\n"
-            "sys.modules['scipy'] = None  # any import of scipy or a submodule raises\n"
-            "from mooredsim.catalog import jobs\n"
-            f"a = pickle.loads(open({str(tmp_path / 'args.pkl')!r}, 'rb').read())\n"
-            "jobs.run_chunk_to_store(a['cfg'], a['rows'], a['hours'], a['hydro'], a['out'], version='x',\n"
-            "                        forcing_paths=a['files'], forcing_version='v-test')\n")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr[-3000:]
-    jobs.run_chunk_to_store(cfg, rows, hours, setup["hydro"], tmp_path / "a.zarr", version="x",
-                            forcing_paths=[files[h["hour_id"]] for h in hours], forcing_version="v-test")
-    a, b = xr.open_zarr(tmp_path / "a.zarr").load(), xr.open_zarr(tmp_path / "b.zarr").load()
-    assert set(a.data_vars) == set(b.data_vars)
-    for name in a.data_vars:
-        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
-    assert np.isfinite(a["spectrum"].values).all()

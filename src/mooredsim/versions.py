@@ -8,7 +8,7 @@ change alters numbers (physics, numerics, defaults); do not bump it for refactor
 
 HYDRO = "3"  # hull mesh, Capytaine sweep, retardation functions (damping tail, Ogilvie A_inf), state-space fits (LS residues, passivity)
 FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
-SOLVER = "7"  # Cummins integrator (verlet default since 3), lines, fenders, effects (inline fender tanh since 4; static equilibrium by compiled Newton since 5, retried 1 cm off a fender-face kink since 6; radiation maps by the own expm since 7)
+SOLVER = "6"  # Cummins integrator (verlet default since 3), lines, fenders, effects (inline fender tanh since 4; static equilibrium by compiled Newton since 5, retried 1 cm off a fender-face kink since 6)
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics
 CAMPAIGN = "1"  # measurement format, sensor model, synthetic campaign
 DIAGNOSIS = "5"  # residual maps, candidate signatures (SNR-stepped doses, both sides of off for signed candidates), ranking with separation from the runner-up, tie-break by a strength-only screen of the non-separated candidates on 3 seeds (shape search for the winner only), multi-parameter calibration

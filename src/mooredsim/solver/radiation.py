@@ -230,9 +230,9 @@ def foh_discretisation(A, B, dt: float):
     Loan 1978, *IEEE Trans. Automat. Control* 23(3), 395–404; Franklin, Powell &
     Workman, *Digital Control of Dynamic Systems*, 3rd ed., 1998, §6.3.2 "triangle hold").
     The map is exact for that input whatever ``|λ| dt`` (no stability limit: ``|e^{λ dt}|
-    < 1`` for every stable mode).  The exponential is :func:`mooredsim.solver.expm.expm`.
+    < 1`` for every stable mode).
     """
-    from .expm import expm
+    from scipy.linalg import expm
 
     A = np.asarray(A, float)
     B = np.asarray(B, float)
@@ -484,7 +484,7 @@ def state_space_fit_error(hydro: xr.Dataset) -> xr.DataArray:
     The impulse response is stepped exactly with ``e^{AΔt}`` on the (uniform) time-lag
     grid.  Large values mean the state-space and convolution radiation models differ.
     """
-    from .expm import expm
+    from scipy.linalg import expm
 
     K = hydro["retardation_kernel"].transpose("time_lag", "radiating_dof", "influenced_dof").values
     tl = np.asarray(hydro["time_lag"].values, float)
