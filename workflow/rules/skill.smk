@@ -36,6 +36,9 @@ rule skill_measured:
     resources:
         mem_mb=1000,
         runtime=10,
+    # ahead of the catalog jobs once the campaign exists: skill_tables, which waits
+    # for it and for the last store, then starts as soon as that store is written
+    priority: 10
     message:
         "summaries of the measured records, one per berthing hour → {output.summaries}"
     script:
