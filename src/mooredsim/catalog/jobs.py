@@ -236,6 +236,24 @@ class SensorChain:
             raise CatalogJobError("campaign.sensor: the model chain must not resample (sample_rate_hz)")
         self._sos: dict[float, tuple] = {}
         self._buffer: np.ndarray | None = None
+        self._dt_index = None
+        self._dt = 0.0
+        self._fs_index = None
+        self._fs = 0.0
+        self._labels = None
+
+    def record_dt(self, run: xr.Dataset) -> float:
+        """:func:`mooredsim.analysis.crossings.record_dt` of ``run``, checked once per
+        time index: the solver's runs of one grid share their ``time`` index object
+        (``mooredsim.solver.run._output_template``), so the same object has the same
+        values and step; another index is checked afresh."""
+        from mooredsim.analysis.crossings import record_dt
+
+        index = run.indexes["time"]
+        if index is not self._dt_index:
+            self._dt = record_dt(run)
+            self._dt_index = index
+        return self._dt
 
     def buffer(self, run: xr.Dataset) -> np.ndarray:
         """A (9, n_time) float64 work array for :meth:`values` of ``run``, kept across runs
@@ -276,9 +294,13 @@ class SensorChain:
         from mooredsim.conventions import CHANNEL_NAMES, DOFS
 
         var = run.variables
-        if tuple(str(d) for d in var["dof"].values) != DOFS or \
-                tuple(str(a) for a in var["axis"].values) != ("x", "y", "z"):
-            raise CatalogJobError("solver run: dof / axis labels are not in the conventions' order")
+        labels = (run.indexes["dof"], run.indexes["axis"])
+        if self._labels is None or labels[0] is not self._labels[0] or labels[1] is not self._labels[1]:
+            # checked once per pair of index objects (shared by the runs of a job)
+            if tuple(str(d) for d in var["dof"].values) != DOFS or \
+                    tuple(str(a) for a in var["axis"].values) != ("x", "y", "z"):
+                raise CatalogJobError("solver run: dof / axis labels are not in the conventions' order")
+            self._labels = labels
         q = np.asarray(var["motion"].values, dtype=float)
         acc = np.asarray(var["acceleration_sensor"].values, dtype=float)
         if self.cfg["gravity_leakage"]:
@@ -295,8 +317,11 @@ class SensorChain:
         _stack_transposed(np.ascontiguousarray(q), np.ascontiguousarray(acc), hi)
         hp = self.cfg["highpass"]
         if hp and hp.get("channels"):
-            t = np.asarray(var["time"].values, dtype=float)
-            sos, zi0 = self._filter(float(1.0 / float(t[1] - t[0])))
+            index = run.indexes["time"]
+            if index is not self._fs_index:
+                t = np.asarray(var["time"].values, dtype=float)
+                self._fs, self._fs_index = float(1.0 / float(t[1] - t[0])), index
+            sos, zi0 = self._filter(self._fs)
             for ch in hp["channels"]:
                 i = CHANNEL_NAMES.index(ch)
                 _sosfilt_inplace(sos, hi[i], zi0, hi[i, 0])
@@ -315,7 +340,6 @@ def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict |
     the job's first such arrays wrapped by :func:`mooredsim.analysis.skill.summary_dataset`
     (the Dataset :func:`summarise_run` would give).
     """
-    from mooredsim.analysis.crossings import record_dt
     from mooredsim.analysis.skill import check_analysis_cfg, summary_arrays
 
     if bool(run.attrs.get("failed", False)):
@@ -325,7 +349,7 @@ def summarise_run_arrays(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict |
     x = chain.values(run, out=chain.buffer(run))
     if not np.isfinite(x.sum()) and not np.all(np.isfinite(x)):
         raise CatalogJobError("solver run not flagged failed has non-finite motions")
-    return summary_arrays(np.ascontiguousarray(x, dtype=np.float64), record_dt(run), analysis_cfg)
+    return summary_arrays(np.ascontiguousarray(x, dtype=np.float64), chain.record_dt(run), analysis_cfg)
 
 
 def simulate_run(cfg: dict, hydro, catalog_row, hour: dict, seed: int) -> xr.Dataset:

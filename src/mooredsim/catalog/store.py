@@ -122,6 +122,7 @@ class ChunkAccumulator:
         self.fender_reaction_max = np.full(shape + (nf,), np.nan, dtype=np.float32)
         self._summary_template: xr.Dataset | None = None
         self._summary: dict[str, np.ndarray] = {}
+        self._pos_cache = None
 
     def _index(self, config_id, hour_id, seed):
         try:
@@ -140,6 +141,20 @@ class ChunkAccumulator:
             dtype = np.float32 if np.issubdtype(var.dtype, np.floating) else var.dtype
             self._summary[name] = np.full(self.shape + var.shape, _fill_for(np.dtype(dtype)), dtype=dtype)
 
+    def _positions(self, run: xr.Dataset) -> tuple[list[int], list[int]]:
+        """The job's positions of the run's lines and fenders, looked up once per pair of
+        ``line``/``fender`` index objects (the runs of one system share them)."""
+        key = (run.indexes["line"], run.indexes["fender"])
+        cached = self._pos_cache
+        if cached is None or cached[0][0] is not key[0] or cached[0][1] is not key[1]:
+            var = run.variables
+            try:
+                pos = ([self._li[str(n)] for n in var["line"].values], [self._fi[str(n)] for n in var["fender"].values])
+            except KeyError as err:
+                raise StoreError(f"run has a line or fender {err} that is not part of this job") from None
+            self._pos_cache = cached = (key, pos)
+        return cached[1]
+
     def add(self, config_id, hour_id, seed, run: xr.Dataset, summary: xr.Dataset | None) -> None:
         """Record one run: the solver Dataset ``run`` and its analysis ``summary``.
 
@@ -156,8 +171,7 @@ class ChunkAccumulator:
         failed = bool(run.attrs.get("failed", False))
         self.failed[i, j, k] = failed
         var = run.variables
-        lines = [self._li[str(n)] for n in var["line"].values]
-        fenders = [self._fi[str(n)] for n in var["fender"].values]
+        lines, fenders = self._positions(run)
         if "line_tension_max" in var:  # a run of record="maxima": the integrator's maxima
             self.line_tension_max[i, j, k, lines] = var["line_tension_max"].values
             self.fender_reaction_max[i, j, k, fenders] = var["fender_reaction_max"].values
