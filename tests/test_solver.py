@@ -463,6 +463,26 @@ def test_line_breakage_is_permanent_and_time_stamped(db_coupled):
     assert not ds.attrs["failed"]
 
 
+def test_precomputed_system_arrays_give_the_same_runs_and_fresh_breakage_flags(db_coupled):
+    """``run_system(..., arrays=system_arrays(system))`` (a catalog job forms them once per
+    system for its seeds) equals the run without, to the last bit, run after run: a run
+    that breaks a line does not leave it broken for the next run with the same arrays."""
+    from mooredsim.solver.run import system_arrays
+
+    f = lambda t: OFF_BERTH + np.outer(np.sin(2 * np.pi * t / 60.0), [0.0, 4.0e5, 0, 0, 0, 0])  # noqa: E731
+    fo, _ = _forcing(db_coupled, f, 60.0, 240.0)
+    sys_b = ship_system(fender_gap=2.0, pretension=6.0e4, mbl=7.0e4)  # lines break after the ramp
+    ref = run_system(fo, sys_b, record="maxima")
+    assert np.isfinite(ref.line_broken_time.values).any()
+    sa = system_arrays(sys_b)
+    for _ in range(2):
+        got = run_system(fo, sys_b, record="maxima", arrays=sa)
+        for var in ref.data_vars:
+            assert np.array_equal(got[var].values, ref[var].values, equal_nan=True), var
+        assert got.attrs["failed"] == ref.attrs["failed"]
+    assert not sa["broken"].any()  # the caller's arrays are not written
+
+
 def test_failed_runs_are_flagged_and_batch_continues(db_coupled):
     """All lines broken → failed with reason; no static equilibrium → failed; the other
     systems of the batch are unaffected."""

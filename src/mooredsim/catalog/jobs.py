@@ -138,12 +138,12 @@ def sensor_point(cfg: dict, cog) -> np.ndarray:
     return sensor_point_B(cfg, cog)
 
 
-def run_one(forcing, system, sensor_B, record: str = "history"):
+def run_one(forcing, system, sensor_B, record: str = "history", arrays: dict | None = None):
     """One time-domain run of ``system`` under a prepared ``forcing`` (solver Dataset;
-    ``record`` as :func:`mooredsim.solver.run.run_system`)."""
+    ``record`` and ``arrays`` as :func:`mooredsim.solver.run.run_system`)."""
     from mooredsim.solver.run import run_system
 
-    return run_system(forcing, system, sensor_B=sensor_B, record=record)
+    return run_system(forcing, system, sensor_B=sensor_B, record=record, arrays=arrays)
 
 
 def sensor_config(cfg: dict) -> dict | None:
@@ -421,7 +421,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
 
     The store's attributes carry the job's cost: ``wall_s`` and ``cpu_s`` of this call
     and its CPU split ``forcing_s`` (synthesis or reading of the excitation),
-    ``system_s`` (mooring systems), ``run_s`` (equilibrium, integration, output
+    ``system_s`` (mooring systems and their kernel arrays), ``run_s`` (equilibrium, integration, output
     Dataset; ``n_run_batches`` counts the (hour, seed) forcings) and
     ``analysis_s`` (sensor chain, summaries, store arrays, timed per run), in CPU seconds
     (``time.process_time``: the machine's other load does not count); ``hour_cpu_s``
@@ -432,7 +432,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
     from mooredsim.analysis.crossings import record_dt
     from mooredsim.analysis.skill import summary_dataset
     from mooredsim.catalog.forcing import ForcingBuilder, read_excitation
-    from mooredsim.solver.run import prepare_forcing
+    from mooredsim.solver.run import prepare_forcing, system_arrays
 
     t0 = time.perf_counter()
     c0 = time.process_time()
@@ -474,6 +474,8 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
         ts = time.process_time()
         th, before = ts, dict(timings)
         systems = build_systems(cfg, rows, hour, cog, system_cache)
+        # the kernel arrays of each system, formed once for its three seeds
+        arrays = {cid: system_arrays(system) for cid, system in systems.items()}
         timings["system_s"] += time.process_time() - ts
         if acc is None:
             fenders = list(next(iter(systems.values())).fender_names)
@@ -499,7 +501,7 @@ def run_chunk(cfg: dict, rows: list, hours: list[dict], hydro, *, seeds=None,
             n_batches += 1
             for cid in ids:
                 tr = time.process_time()
-                run = run_one(forcing, systems[cid], sensor_B, record="maxima")
+                run = run_one(forcing, systems[cid], sensor_B, record="maxima", arrays=arrays[cid])
                 ta = time.process_time()
                 timings["run_s"] += ta - tr
                 if on_run is not None:

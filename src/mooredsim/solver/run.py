@@ -422,7 +422,7 @@ def maxima_dataset(dt, motion, acceleration_sensor, line_tension_max, fender_rea
 
 def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_offset=None,
                max_offset_m: float = 50.0, max_angle_rad: float = 0.5, apply_system_effects: bool = True,
-               record: str = "history") -> xr.Dataset:
+               record: str = "history", arrays: dict | None = None) -> xr.Dataset:
     """Integrate one mooring system under ``forcing``; never raises for a failed run.
 
     ``sensor_B`` (3,) sensor point in the body frame from the CoG, m.  ``initial_offset``
@@ -432,17 +432,26 @@ def run_system(forcing: Forcing, system, *, sensor_B=(0.0, 0.0, 0.0), initial_of
     A run that diverges (``max_offset_m`` from the equilibrium, ``max_angle_rad``),
     goes non-finite, loses all its lines or has no static equilibrium is returned with
     ``failed=True`` and its ``failure_reason``; the samples after the failure are NaN.
+    ``arrays`` (optional): :func:`system_arrays` of ``system``, computed by the caller
+    once for the runs of one system (a catalog job runs each with three seeds); ignored
+    when a system effect of ``forcing`` changes the system.  The run gets its own
+    breakage flags (the only array the kernel writes).
     """
     if record not in RECORDS:
         raise ValueError(f"run_system: record must be one of {RECORDS}, got {record!r}")
     maxima = record == "maxima"
-    if apply_system_effects:
+    if apply_system_effects and forcing.system_effects:
         for eff, params in forcing.system_effects:
             system = eff.apply(system, forcing.ctx, params)
+        arrays = None
     mod = codegen.integrator_module([e for e, _ in forcing.state_effects])
     m = forcing.model
     rad = m.radiation
-    sa = system_arrays(system)
+    if arrays is None:
+        sa = system_arrays(system)
+    else:
+        sa = dict(arrays)
+        sa["broken"] = np.zeros(sa["n_lines"], np.bool_)
     nl, nf = sa["n_lines"], sa["n_fenders"]
     n = forcing.n_steps
     dt = forcing.dt
