@@ -61,9 +61,10 @@ Prints ``name=value`` lines:
                            cores), over 2 cores; ``full_controller_cpu_s`` that last part;
 ``skill_ms_per_store`` / ``skill_ms_per_cell``: in-process CPU time of
                            :func:`mooredsim.catalog.skill.score_stores` without the noise
-                           floor, split into a cost per store (open, load, the reference
-                           check of its first cell) and one per (configuration, hour) (the
-                           score from the loaded arrays, timed alone); and
+                           floor, split into a cost per store (read, the reference check of
+                           the first store's first cell) and one per (configuration, hour)
+                           (the score from the loaded arrays, a store's configurations of
+                           one hour together as the stage does, timed alone); and
                            ``skill_noise_ms_per_cell`` the extra cost of a cell's
                            leave-one-seed-out floor;
 ``full_skill_min``         the default's stores + 20,736 cells + 8 noise cells per hour × 32 hours
@@ -286,12 +287,14 @@ def skill_seconds(stores, measured_path, analysis_cfg, n_noise: int) -> float:
 
 
 def cell_seconds(stores, measured_path, analysis_cfg) -> float:
-    """CPU time of the score of one (configuration, hour) from loaded arrays
-    (:func:`mooredsim.catalog.skill.score_arrays`, the inner loop of ``score_stores``)."""
+    """CPU time per (configuration, hour) of the score from loaded arrays, as the stage
+    forms it: each store's configurations of one hour together
+    (:func:`mooredsim.catalog.skill.score_cells`, the inner loop of ``score_stores``;
+    the stores here hold 6 configurations, as the full default's)."""
     import numpy as np
     import xarray as xr
 
-    from mooredsim.catalog.skill import SUMMARY_VARS, cut_band, score_arrays
+    from mooredsim.catalog.skill import SUMMARY_VARS, cut_band, score_cells
     from mooredsim.catalog.store import open_store
 
     fmax = float(analysis_cfg["f_max_hz"])
@@ -299,16 +302,17 @@ def cell_seconds(stores, measured_path, analysis_cfg) -> float:
     n, t = 0, 0.0
     for p in stores:
         st = cut_band(open_store(p)[list(SUMMARY_VARS)].load(), fmax)
-        pdf, nv, spec = (st[v].values.astype(np.float64) for v in SUMMARY_VARS)
+        pdf, nv, spec = (np.ascontiguousarray(st[v].values).astype(np.float64) for v in SUMMARY_VARS)
+        nc = st.sizes["config"]
         for jh, h in enumerate(st["hour"].values):
             m = meas.sel(hour=h)
-            q, qn, y = m["pdf"].values, m["n_values"].values, m["spectrum"].values
+            q, qn, y = (np.broadcast_to(np.ascontiguousarray(m[v].values), (nc,) + m[v].shape)
+                        for v in ("pdf", "n_values", "spectrum"))
             df = float(m["f"].values[1] - m["f"].values[0])
             t0 = time.process_time()
-            for ic in range(st.sizes["config"]):
-                score_arrays(pdf[ic, jh], nv[ic, jh], spec[ic, jh], q, qn, y, df)
+            score_cells(pdf[:, jh], nv[:, jh], spec[:, jh], q, qn, y, df)
             t += time.process_time() - t0
-            n += st.sizes["config"]
+            n += nc
     return t / n
 
 
