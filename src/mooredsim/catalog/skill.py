@@ -268,8 +268,6 @@ def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noi
         unknown = [h for h in store_hours if h not in hi]
         if unknown:
             raise SkillError(f"store {path}: hours {unknown} have no measured summary")
-        if fmax > STORE_F_MAX_HZ:
-            raise SkillError(f"analysis.f_max_hz = {fmax} Hz exceeds the stored band ({STORE_F_MAX_HZ} Hz)")
         band = np.nonzero(arrays["f"] <= fmax + 1e-12)[0]
         f_store = arrays["f"][band]
         _check_store_compatible(path, f_store, arrays["series"], arrays["bin_width"], arrays["pdf"].shape[-1], meas)
