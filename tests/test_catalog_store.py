@@ -216,6 +216,22 @@ def test_skill_refuses_a_band_beyond_the_store_and_hours_without_measurement(tmp
         score_stores([p], meas.sel(hour=["E1"]), ANALYSIS)
 
 
+def test_skill_refuses_measured_summaries_on_other_bins_or_frequencies(tmp_path):
+    p = _store(tmp_path, "c000", [0])
+    meas = _measured({"E1": 1, "B1": 2})
+    wider = meas.assign_coords(bin_width=meas["bin_width"] * np.where(np.arange(meas.sizes["series"]) == 4, 2.0, 1.0))
+    with pytest.raises(SkillError, match=rf"store {p}.*different bins \(bin width of {wider['series'].values[4]}\)"):
+        score_stores([p], wider, ANALYSIS)
+    with pytest.raises(SkillError, match=r"different bins \(number of bins\)"):
+        score_stores([p], meas.isel(bin=slice(1, None)), ANALYSIS)
+    shifted = meas.assign_coords(f=meas["f"] * (1 + 1e-6))
+    with pytest.raises(SkillError, match=r"different spectral frequencies"):
+        score_stores([p], shifted, ANALYSIS)
+    # equal within the tolerances (float32 round trip of the store): scored
+    skill, _ = score_stores([p], meas.assign_coords(f=meas["f"] * (1 + 1e-12)), ANALYSIS, n_noise=0)
+    assert np.isfinite(float(skill["joint_bha"].sel(config=0, hour="E1")))
+
+
 def test_chunks_partition_the_ids_in_order():
     assert chunk_ids([5, 0, 3, 9, 7], 2) == [[0, 3], [5, 7], [9]]
     assert [chunk_name(i, 162) for i in (0, 161)] == ["c000", "c161"]

@@ -143,23 +143,40 @@ def stack_summaries(parts: list[xr.Dataset], seeds) -> xr.Dataset:
     return ds.assign_coords(seed=np.asarray(seeds))
 
 
-def _check_compatible(a: xr.Dataset, b: xr.Dataset, name_a: str, name_b: str) -> None:
-    fa, fb = a["f"].values, b["f"].values
+def check_compatible_arrays(f_a, series_a, width_a, n_bins_a, f_b, series_b, width_b, n_bins_b,
+                            name_a: str, name_b: str) -> None:
+    """Raise ``ValueError`` naming ``name_a``/``name_b`` unless two sets of summaries can
+    be compared: the same spectral frequencies ``f`` (Hz, to 1e-9 relative), the same
+    ``series`` (both :data:`mooredsim.analysis.pdfs.SERIES`; ``None`` skips a side) and
+    PDFs on the same bins (``n_bins``, ``bin_width`` to 1e-12 relative; ``None`` widths
+    skip the width check).  The arrays are plain numpy, so a Dataset and a store read
+    without xarray share one check."""
+    fa, fb = np.asarray(f_a), np.asarray(f_b)
     if fa.shape != fb.shape or not np.allclose(fa, fb, rtol=1e-9, atol=0):
         raise ValueError(f"{name_a} and {name_b} have different spectral frequencies "
                          f"({fa.size} bins up to {fa[-1]:.4g} Hz vs {fb.size} up to {fb[-1]:.4g} Hz): "
                          "use the same analysis.segment_s and f_max_hz")
-    for ds, name in ((a, name_a), (b, name_b)):
-        if "series" in ds.coords and [str(v) for v in ds["series"].values] != list(pdfs.SERIES):
-            raise ValueError(f"{name}: series are {list(ds['series'].values)}; expected {list(pdfs.SERIES)}")
-    have_w = "bin_width" in a.coords and "bin_width" in b.coords
-    wa = a["bin_width"].values if have_w else np.zeros(1)
-    wb = b["bin_width"].values if have_w else np.zeros(1)
-    if a.sizes["bin"] != b.sizes["bin"] or not np.allclose(wa, wb, rtol=1e-12):
-        bad = "number of bins" if a.sizes["bin"] != b.sizes["bin"] else \
-            f"bin width of {a['series'].values[int(np.argmax(np.abs(wa - wb)))]}"
+    for series, name in ((series_a, name_a), (series_b, name_b)):
+        if series is not None and [str(v) for v in series] != list(pdfs.SERIES):
+            raise ValueError(f"{name}: series are {[str(v) for v in series]}; expected {list(pdfs.SERIES)}")
+    have_w = width_a is not None and width_b is not None
+    wa = np.asarray(width_a) if have_w else np.zeros(1)
+    wb = np.asarray(width_b) if have_w else np.zeros(1)
+    if n_bins_a != n_bins_b or wa.shape != wb.shape or not np.allclose(wa, wb, rtol=1e-12):
+        bad = "number of bins" if n_bins_a != n_bins_b or wa.shape != wb.shape else \
+            f"bin width of {pdfs.SERIES[int(np.argmax(np.abs(wa - wb)))]}"
         raise ValueError(f"{name_a} and {name_b} PDFs are on different bins ({bad}): "
                          "use the same analysis bin widths and pdf_n_bins")
+
+
+def _check_compatible(a: xr.Dataset, b: xr.Dataset, name_a: str, name_b: str) -> None:
+    """:func:`check_compatible_arrays` of two summary Datasets."""
+    def parts(ds):
+        series = ds["series"].values if "series" in ds.coords else None
+        width = ds["bin_width"].values if "bin_width" in ds.coords else None
+        return ds["f"].values, series, width, ds.sizes["bin"]
+
+    check_compatible_arrays(*parts(a), *parts(b), name_a, name_b)
 
 
 def score_arrays(pdf_seed, n_seed, spec_seed, pdf_meas, n_meas, spec_meas, df: float) -> dict:

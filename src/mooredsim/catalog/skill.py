@@ -193,19 +193,16 @@ def score_cells(pdf, n_values, spectrum, q, q_n, y, df: float) -> dict:
 
 
 def _check_store_compatible(path, f, series, bin_width, n_bins, meas: xr.Dataset) -> None:
-    """A store's spectral frequencies and PDF bins are the measured summaries' (the
-    checks of :func:`mooredsim.analysis.skill.score_from_summaries`, on the arrays)."""
-    fm = meas["f"].values
-    if f.shape != fm.shape or not np.allclose(f, fm, rtol=1e-9, atol=0):
-        raise SkillError(f"store {path} and the measured summaries have different spectral frequencies "
-                         f"({f.size} bins up to {f[-1]:.4g} Hz vs {fm.size} up to {fm[-1]:.4g} Hz): "
-                         "use the same analysis.segment_s and f_max_hz")
-    if [str(v) for v in series] != [str(v) for v in meas["series"].values]:
-        raise SkillError(f"store {path}: series are {list(series)}; expected {list(meas['series'].values)}")
-    wm = meas["bin_width"].values
-    if n_bins != meas.sizes["bin"] or not np.allclose(bin_width, wm, rtol=1e-12):
-        raise SkillError(f"store {path} and the measured summaries have PDFs on different bins: "
-                         "use the same analysis bin widths and pdf_n_bins")
+    """A store's spectral frequencies and PDF bins are the measured summaries'
+    (:func:`mooredsim.analysis.skill.check_compatible_arrays`, the check of
+    ``score_from_summaries``, on the arrays read without xarray)."""
+    from mooredsim.analysis.skill import check_compatible_arrays
+
+    try:
+        check_compatible_arrays(f, series, bin_width, n_bins, meas["f"].values, meas["series"].values,
+                                meas["bin_width"].values, meas.sizes["bin"], f"store {path}", "the measured summaries")
+    except ValueError as err:
+        raise SkillError(str(err)) from None
 
 
 def score_stores(store_paths, measured: xr.Dataset, analysis_cfg: dict, *, n_noise: int = 8):
