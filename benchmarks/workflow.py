@@ -75,7 +75,21 @@ Prints ``name=value`` lines:
 ``forcing_file_mb`` / ``full_forcing_gb``: one hour's excitation file and the 32 of the full
                            default (kept beside the stores);
 ``max_rss_mb``             peak RSS of the largest job (``getrusage`` of the catalog and
-                           forcing jobs, benchmark file of the skill job).
+                           forcing jobs, benchmark file of the skill job);
+``baseline_ms_per_run``    the baseline, measured in the same sitting: the CPU per run of the
+                           library's single-run path — :func:`mooredsim.catalog.jobs.simulate_run`
+                           (the excitation synthesised for the run, its own mooring system,
+                           full histories) then :func:`~mooredsim.catalog.jobs.summarise_run`
+                           (Dataset summaries) — the loop a user writes without the catalog
+                           stage, timed in-process on 2 configurations × 1 hour × 3 seeds of
+                           the fraction (imports and kernel loads excluded by a warm-up run);
+``speedup_vs_single_run_path``: that over the catalog job's steady CPU per run (the sum of the
+                           ``*_ms_per_run`` parts);
+``target_*``               the issue's targets and the ratios of the figures to them (below 1:
+                           met): ``full_catalog_skill_wall_min_2cores`` / 30 min,
+                           ``full_store_gb`` / 2 GB, ``max_rss_mb`` / 2048 MB;
+``machine``                the CPU model and the number of cores the figures were measured on
+                           (``/proc/cpuinfo``, ``os.cpu_count``): the CPU figures scale with it.
 
 The hydrodynamic database is built by the workflow with the quick overlay's coarse
 ``hydro`` section (its cost is the hydro stage's, not counted here); the cost of a run
@@ -269,8 +283,53 @@ def main(argv=None) -> int:
     print(f"full_forcing_gb={fmb * FULL_HOURS / 1e3:.2f}")
     rss = [a["max_rss_mb"] for a in attrs] + [f["max_rss_mb"] for f in forcing] + [sk["max_rss"]]
     print(f"max_rss_mb={max(rss):.0f}")
+    steady_ms = sum(sum(sp[i] for _, sp in later) / len(later) / runs_per_hour for i in range(len(split))) * 1e3
+    base_ms = baseline_seconds(cfg, hydro, ids[:2], hours[0]) * 1e3
+    print(f"baseline_ms_per_run={base_ms:.1f}")
+    print(f"speedup_vs_single_run_path={base_ms / steady_ms:.2f}")
+    wall_min = (full_cpu_s / 2 + full_skill) / 60
+    print(f"target_catalog_skill_min=30 ratio={wall_min / 30:.2f}")
+    print(f"target_store_gb=2 ratio={size / n_runs * FULL_CONFIGS * FULL_HOURS * 3 / 1e9 / 2:.2f}")
+    print(f"target_job_rss_mb=2048 ratio={max(rss) / 2048:.2f}")
+    print(f"machine={machine()}")
     print(f"work_dir={work}")
     return 0
+
+
+def baseline_seconds(cfg, hydro, ids, hour_id: str) -> float:
+    """CPU seconds per run of the single-run path (:func:`mooredsim.catalog.jobs.simulate_run`
+    + :func:`~mooredsim.catalog.jobs.summarise_run`) over ``ids`` × ``hour_id`` × the seeds,
+    after one warm-up run (imports, kernel loads)."""
+    from mooredsim.catalog import jobs
+    from mooredsim.catalog.regenerate import find_hour, find_row
+
+    phys = jobs.physics_config(cfg)
+    acfg = jobs.store_analysis_cfg(phys["analysis"])
+    sensor = jobs.sensor_config(phys)
+    hour = find_hour(cfg, hour_id)
+    seeds = [int(s) for s in phys["simulation"]["seeds"]]
+    jobs.summarise_run(jobs.simulate_run(phys, str(hydro), find_row(cfg, ids[0]), hour, seeds[0]), acfg, sensor)
+    t0 = time.process_time()
+    for cid in ids:
+        row = find_row(cfg, cid)
+        for seed in seeds:
+            jobs.summarise_run(jobs.simulate_run(phys, str(hydro), row, hour, seed), acfg, sensor)
+    return (time.process_time() - t0) / (len(ids) * len(seeds))
+
+
+def machine() -> str:
+    """``<CPU model>, <n> cores`` of this machine."""
+    import os
+
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{model}, {os.cpu_count()} cores"
 
 
 def skill_seconds(stores, measured_path, analysis_cfg, n_noise: int) -> float:
