@@ -513,13 +513,45 @@ def test_rank_lists_the_non_separated_contenders_up_to_max():
         R.detect_and_rank(r, S, _null(noise, S), max_contenders=1)
 
 
+def test_rank_asks_for_confirmation_when_a_separated_runner_up_explains_a_close_share():
+    """Step 4 separates a 14 σ residual along k0 from k1 (cosine 0.6: p₁² ≈ 196 against
+    p₂² ≈ 71, z_sep ≈ 5.6 > 2.4), so the linear verdict is k0.  k1's share is then
+    ≈ 0.36 of k0's (0.27–0.47 with the noise): with ``confirm_share`` 0.2 the pair is
+    listed for step 5 (``confirm``), the verdict still k0 until the calibration speaks;
+    with 0.6 or None, no contenders.  A non-separated pair is not a confirmation case."""
+    rng = np.random.default_rng(12)
+    for _ in range(10):
+        S, noise, a, b = _pair(rng, 0.6)
+        r = _resid(noise, S).copy()
+        r.values += 14.0 * a.reshape(r.shape)
+        null = _null(noise, S, n_seed=8)
+        low = R.detect_and_rank(r, S, null, confirm_share=0.2)
+        assert low.separation_z > low.separation_threshold and low.verdict == "k0"
+        assert low.confirm and low.contenders == ("k0", "k1") and low.ambiguous is None
+        ratio = float(low.table.loc[1, "explained"] / low.table.loc[0, "explained"])
+        assert 0.2 < ratio < 0.6, ratio
+        assert low.to_dict()["confirm"] is True and low.to_dict()["confirm_share"] == 0.2
+        for share in (0.6, None):
+            high = R.detect_and_rank(r, S, null, confirm_share=share)
+            assert high.verdict == "k0" and high.contenders is None and not high.confirm
+        mid = (a + b) / np.linalg.norm(a + b)
+        r2 = _resid(noise, S).copy()
+        r2.values += 10.0 * mid.reshape(r2.shape)
+        amb = R.detect_and_rank(r2, S, null, confirm_share=0.2)
+        assert amb.verdict == R.UNEXPLAINED and amb.ambiguous is not None and not amb.confirm
+    with pytest.raises(R.RankError, match="confirm_share"):
+        R.detect_and_rank(r, S, null, confirm_share=0.0)
+
+
 def test_diagnosis_settings_validate_separation_and_tie_break_naming_the_key():
     """diagnosis.separation / diagnosis.tie_break: nested keys merge over the defaults;
     a bad value or unknown key raises a ValueError naming it."""
     from mooredsim.diagnosis import run as DR
 
     st = DR.settings({"tie_break": {"max_candidates": 3}})
-    assert st["tie_break"] == {"method": "calibrate", "max_candidates": 3, "max_evals": 4, "seeds": 3}
+    assert st["tie_break"] == {"method": "calibrate", "max_candidates": 3, "max_evals": 4, "seeds": 3,
+                               "confirm_share": 0.8}
+    assert DR.settings({"tie_break": {"confirm_share": None}})["tie_break"]["confirm_share"] is None
     assert st["separation"] == {"enabled": True, "alpha": None}
     for cfg, key in (({"tie_break": {"method": "vote"}}, "tie_break.method"),
                      ({"tie_break": {"max_candidates": 5}}, "tie_break.max_candidates"),
@@ -527,16 +559,21 @@ def test_diagnosis_settings_validate_separation_and_tie_break_naming_the_key():
                      ({"tie_break": {"max_evals": 0}}, "tie_break.max_evals"),
                      ({"separation": {"alpha": 1.5}}, "separation.alpha"),
                      ({"separation": {"enabled": "yes"}}, "separation.enabled"),
-                     ({"separation": {"level": 0.1}}, "diagnosis.separation: unknown")):
+                     ({"separation": {"level": 0.1}}, "diagnosis.separation: unknown"),
+                     ({"tie_break": {"confirm_share": 0}}, "tie_break.confirm_share"),
+                     ({"tie_break": {"confirm_share": 1.5}}, "tie_break.confirm_share"),
+                     ({"tie_break": {"confirm_share": True}}, "tie_break.confirm_share"),
+                     ({"tie_break": {"confirm_share": "most"}}, "tie_break.confirm_share")):
         with pytest.raises(ValueError, match=key.replace(".", r"\.")):
             DR.settings(cfg)
 
 
-def _tie_problem(rng, winner_offset: float):
+def _tie_problem(rng, winner_offset: float, along_alpha: float | None = None):
     """A diagnosis whose ranking cannot separate two candidates (a 10 σ residual along the
-    bisector of signatures with cosine 0.6) and whose calibrations are faked: candidate
-    ``beta`` calibrated leaves the pure measurement noise ε, ``alpha`` leaves ε plus a
-    ``winner_offset`` σ misfit."""
+    bisector of signatures with cosine 0.6; with ``along_alpha``, a residual of that many
+    σ along alpha's signature instead, which step 4 separates) and whose calibrations are
+    faked: candidate ``beta`` calibrated leaves the pure measurement noise ε, ``alpha``
+    leaves ε plus a ``winner_offset`` σ misfit."""
     import types
 
     from mooredsim.diagnosis import run as DR
@@ -562,7 +599,8 @@ def _tie_problem(rng, winner_offset: float):
              SG.Candidate("beta", "test effect b", effect="eff_b", parameter="s", dose=1.0, off=0.0, bounds=(0.0, 5.0))]
     eps = rng.standard_normal((3, len(names)))
     scale = (sigma * np.sqrt(1.0 + 1.0 / n_seed)).values
-    measured = base.mean("seed") + xr.DataArray((eps + 10.0 * mid) * scale[None], dims=("hour", "feature"),
+    planted = 10.0 * mid if along_alpha is None else along_alpha * a
+    measured = base.mean("seed") + xr.DataArray((eps + planted) * scale[None], dims=("hour", "feature"),
                                                 coords=coords)
     d = rng.standard_normal(eps.shape)
     d *= winner_offset / np.linalg.norm(d)
@@ -619,6 +657,37 @@ def test_tie_break_names_the_candidate_whose_calibration_fits_better(monkeypatch
     tie = DR2.diagnose(setup2, measured2, prepared=prep2, do_calibrate=False)
     assert tie.ranking.verdict == R.UNEXPLAINED and tie.calibration is None
     assert "not separated either" in tie.text and "remaining candidates: alpha and beta" in tie.text
+
+
+def test_tie_break_confirms_or_overturns_a_linear_verdict_with_a_close_runner_up(monkeypatch):
+    """A residual of 14 σ along alpha's signature: step 4 separates alpha from beta
+    (cosine 0.6), and beta's linear share is ≈ 0.36 of alpha's.  With
+    ``tie_break.confirm_share`` 0.3 both are calibrated (faked: beta's calibration
+    leaves the noise alone, alpha's is 14 σ off), and the calibrated fits overturn the
+    linear verdict: beta is named, and the words say why.  With the default share (0.8)
+    or None the linear verdict alpha stands and nothing is calibrated for a tie-break.
+    With equally good calibrated fits the verdict is 'unexplained', naming both."""
+    DR, setup, prep, measured, fake = _tie_problem(np.random.default_rng(32), 14.0, along_alpha=14.0)
+    calls = []
+    monkeypatch.setattr(DR, "calibrate", lambda *a, **k: calls.append(a[3].name) or fake(*a, **k))
+    monkeypatch.setattr(DR, "error_of", lambda *a, **k: (3.0, prep.baseline))
+    d = DR.diagnose(setup, measured, prepared=prep, do_calibrate=False, tie_break={"confirm_share": 0.3})
+    rk = d.ranking
+    assert rk.separation_z > rk.separation_threshold and rk.verdict_single == "alpha" and rk.confirm
+    assert sorted(calls) == ["alpha", "beta"]
+    assert rk.verdict == "beta" and rk.verdict_signature == "beta@1" and d.calibration["candidate"] == "beta"
+    assert d.summary["ranking"]["confirm"] is True
+    assert "named by the tie-break" in d.text and "linear ranking puts alpha" in d.text
+    for share in (0.8, None):
+        calls.clear()
+        lin = DR.diagnose(setup, measured, prepared=prep, do_calibrate=False, tie_break={"confirm_share": share})
+        assert lin.ranking.verdict == "alpha" and not calls and lin.ranking.tie_break is None
+    DR2, setup2, prep2, measured2, fake2 = _tie_problem(np.random.default_rng(32), 0.0, along_alpha=14.0)
+    monkeypatch.setattr(DR2, "calibrate", fake2)
+    tie = DR2.diagnose(setup2, measured2, prepared=prep2, do_calibrate=False, tie_break={"confirm_share": 0.3})
+    assert tie.ranking.verdict == R.UNEXPLAINED and tie.calibration is None
+    assert set(tie.ranking.ambiguous) == {"alpha@1", "beta@1"}
+    assert "at least 30% of the top's" in tie.text and "not separated either" in tie.text
 
 
 def test_fender_stick_slip_force_is_stribeck_with_stiction_and_its_moments(study_cfg):

@@ -328,6 +328,7 @@ properties:
           max_candidates: {type: integer, minimum: 2, maximum: 3, default: 2}
           max_evals: {type: integer, minimum: 1, default: 4}
           seeds: {type: integer, minimum: 3, default: 3}
+          confirm_share: {anyOf: [{type: "null"}, {type: number, exclusiveMinimum: 0, maximum: 1}], default: 0.8}
   campaign:
     type: object
     additionalProperties: false

@@ -48,8 +48,12 @@ analysis*, §2.1):
 
 5. Tie-break by calibration (:func:`compare_calibrated`, run by
    :mod:`mooredsim.diagnosis.run` when ``diagnosis.tie_break.method`` is ``calibrate``):
-   where step 4 cannot separate the top candidate from its runner-up, each of the
-   non-separated candidates (``Ranking.contenders``, at most ``max_contenders``) is
+   where step 4 cannot separate the top candidate from its runner-up — or where it
+   does but the runner-up's linear share is at least ``confirm_share`` of the top's
+   (``Ranking.confirm``; the linear fits are first-order in each effect's dose and
+   carry neither the curvature of a nonlinear effect nor the extrapolation of a dose
+   far beyond the signature's, so near-equal shares are no evidence either way) — each
+   of the contenders (``Ranking.contenders``, at most ``max_contenders``) is
    added and calibrated, and the discriminating experiment is "add it and watch the
    error fall": with the calibrated residuals ``r_k`` (hour, feature) in noise-floor
    units, the log-likelihood ratio of the best calibrated fit b against candidate k is
@@ -115,6 +119,10 @@ class Ranking:
     verdict_single: str | None = None  # the verdict without step 4 (for comparison)
     separation_alpha: float | None = None  # the α of step 4 (and of the tie-break)
     contenders: tuple | None = None  # signature labels not separated from the top one (top first)
+    # True when the contenders are separated by step 4 but close in linear share
+    # (``confirm_share``): step 5 then confirms or overturns the linear verdict
+    confirm: bool = False
+    confirm_share: float | None = None
     tie_break: dict | None = None  # outcome of step 5 (:func:`compare_calibrated` + calibrations)
 
     def to_dict(self) -> dict:
@@ -135,6 +143,8 @@ class Ranking:
             "verdict_single": self.verdict_single,
             "separation_alpha": self.separation_alpha,
             "contenders": list(self.contenders) if self.contenders else None,
+            "confirm": bool(self.confirm),
+            "confirm_share": self.confirm_share,
             "tie_break": self.tie_break,
             "candidates": self.table.to_dict(orient="records"),
         }
@@ -174,7 +184,7 @@ def _base(label: str) -> str:
 
 def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, signed=(), alpha: float = 0.01,
                     separate: bool = True, separation_alpha: float | None = None,
-                    max_contenders: int = 2) -> Ranking:
+                    max_contenders: int = 2, confirm_share: float | None = None) -> Ranking:
     """Detection test and ranking (module docstring).
 
     ``signed``: candidate names whose amplitude may take either sign.  ``alpha``: the
@@ -184,13 +194,20 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
     one-sided level of step 4 (None: ``alpha``).  ``max_contenders``: when step 4 does
     not separate, ``Ranking.contenders`` lists the top signature and the best signature
     of each other detected candidate not separated from it either, at most this many
-    in all (the candidates step 5 calibrates).
+    in all (the candidates step 5 calibrates).  ``confirm_share`` (in (0, 1], None:
+    off): when step 4 separates the top signature but the best signature of another
+    detected candidate explains at least this fraction of the top's share,
+    ``Ranking.contenders`` lists the top one and each such rival (best first, at most
+    ``max_contenders``) and ``Ranking.confirm`` is True; the verdict stays the linear
+    one until step 5 confirms or overturns it.
     """
     if not 0 < alpha < 1:
         raise RankError(f"alpha must be in (0, 1), got {alpha}")
     sep_alpha = alpha if separation_alpha is None else float(separation_alpha)
     if not 0 < sep_alpha < 1:
         raise RankError(f"separation alpha must be in (0, 1), got {separation_alpha}")
+    if confirm_share is not None and not 0 < float(confirm_share) <= 1:
+        raise RankError(f"confirm_share must be in (0, 1] or None, got {confirm_share}")
     if int(max_contenders) < 2:
         raise RankError(f"max_contenders must be at least 2 (the top candidate and its runner-up), got {max_contenders}")
     rv, Sv, Nv, mask, names = _aligned(r, S, null)
@@ -245,6 +262,7 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
         g_thr = max(g_thr, pred)
     g_det = rr > g_thr
     sep_z = sep_thr = ambiguous = contenders = None
+    confirm = False
     if table["detected"].any():
         verdict = str(table.loc[0, "candidate"])
     else:
@@ -285,11 +303,19 @@ def detect_and_rank(r: xr.DataArray, S: xr.DataArray, null: xr.DataArray, *, sig
                     if not z_against(other) > sep_thr:
                         cont.append(str(other["candidate"]))
                 contenders = tuple(cont)
+            elif separate and confirm_share is not None:
+                share = float(top["explained"])
+                close = [str(o["candidate"]) for _, o in rivals.iterrows()
+                         if share > 0 and float(o["explained"]) >= float(confirm_share) * share]
+                if close:
+                    contenders = tuple([str(top["candidate"])] + close[: int(max_contenders) - 1])
+                    confirm = True
     return Ranking(table=table, verdict=verdict, residual_norm2=rr, n_features=n_feat,
                    global_statistic=rr, global_threshold=g_thr, global_detected=bool(g_det),
                    z_threshold=z_crit, alpha=alpha, null_norm2=null_norm2, separation_z=sep_z,
                    separation_threshold=sep_thr, ambiguous=ambiguous, verdict_single=verdict_single,
-                   separation_alpha=sep_alpha, contenders=contenders)
+                   separation_alpha=sep_alpha, contenders=contenders, confirm=confirm,
+                   confirm_share=None if confirm_share is None else float(confirm_share))
 
 
 def signature_cosines(S: xr.DataArray) -> xr.DataArray:

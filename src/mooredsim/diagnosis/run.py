@@ -61,8 +61,11 @@ DEFAULTS = {
     # candidate and of its non-separated runner-up(s), at most max_candidates, with
     # max_evals Brent evaluations each on the first `seeds` seeds (the screen), and name
     # the one whose calibrated error is lower beyond the noise ("calibrate"; only the
-    # winner's shape is then searched), or stop at "unexplained" ("none")
-    "tie_break": {"method": "calibrate", "max_candidates": 2, "max_evals": 4, "seeds": 3},
+    # winner's shape is then searched), or stop at "unexplained" ("none"); also where
+    # step 4 separates but a rival's linear share is at least confirm_share of the
+    # top's (the linear shares are first-order: "calibrate" confirms or overturns the
+    # linear verdict, "none" keeps it; null: only where step 4 does not separate)
+    "tie_break": {"method": "calibrate", "max_candidates": 2, "max_evals": 4, "seeds": 3, "confirm_share": 0.8},
 }
 
 #: the values of ``diagnosis.tie_break.method``
@@ -99,6 +102,9 @@ def settings(diag_cfg: dict | None) -> dict:
     mc = tb["max_candidates"]
     if isinstance(mc, bool) or not isinstance(mc, int) or not 2 <= mc <= 3:
         raise ValueError(f"diagnosis.tie_break.max_candidates: an integer 2 or 3, got {mc!r}")
+    cs = tb["confirm_share"]
+    if cs is not None and (isinstance(cs, bool) or not isinstance(cs, (int, float)) or not 0 < float(cs) <= 1):
+        raise ValueError(f"diagnosis.tie_break.confirm_share: a number in (0, 1] or null, got {cs!r}")
     for k, least in (("max_evals", 1), ("seeds", 3)):
         v = tb[k]
         if isinstance(v, bool) or not isinstance(v, int) or v < least:
@@ -305,7 +311,8 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
     labels = [str(x) for x in S["candidate"].values]
     ranking = R.detect_and_rank(z, S, null, signed=[lab for lab, c in zip(labels, used) if c.signed], alpha=alpha,
                                 separate=bool(separation["enabled"]), separation_alpha=separation["alpha"],
-                                max_contenders=int(tie_break["max_candidates"]))
+                                max_contenders=int(tie_break["max_candidates"]),
+                                confirm_share=tie_break["confirm_share"])
     ranking.table["effect_candidate"] = [SG.base_name(x) for x in ranking.table["candidate"]]
     if ranking.verdict_single not in (None, R.NOTHING, R.UNEXPLAINED):
         ranking.verdict_single = SG.base_name(ranking.verdict_single)
@@ -412,6 +419,10 @@ def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, b
     ranking.tie_break = cmp
     winner = cmp["winner"]
     if winner is None:
+        if ranking.confirm:  # the calibrated fits do not confirm the linear separation
+            ranking.ambiguous = tuple(ranking.contenders[:2])
+            ranking.verdict = R.UNEXPLAINED
+            ranking.verdict_signature = None
         return None, cals
     ranking.verdict_signature = winner
     ranking.verdict = SG.base_name(winner)

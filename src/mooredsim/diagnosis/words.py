@@ -124,6 +124,14 @@ def describe_ranking(ranking: Ranking) -> str:
         return (f"nothing detectable: the residual (‖r‖² = {ranking.residual_norm2:.0f} over "
                 f"{ranking.n_features} features) is within the noise floor (threshold "
                 f"{ranking.global_threshold:.0f}) and no candidate clears z > {ranking.z_threshold:.1f}")
+    if ranking.verdict == UNEXPLAINED and ranking.ambiguous and ranking.confirm:
+        a, b = ranking.ambiguous
+        return (f"something is missing that no candidate explains: {a} and {b} both clear the detection "
+                f"test (z > {ranking.z_threshold:.1f}) and the runner-up's share of the residual in the linear "
+                f"ranking is at least {ranking.confirm_share:.0%} of the top's (separation z = "
+                f"{ranking.separation_z:.1f}), too close for a first-order fit to rank; "
+                + (f"{tbk}; " if tbk else "")
+                + "the missing effect may have a form the library lacks")
     if ranking.verdict == UNEXPLAINED and ranking.ambiguous:
         a, b = ranking.ambiguous
         return (f"something is missing that no candidate explains: {a} and {b} both clear the detection "
@@ -141,6 +149,12 @@ def describe_ranking(ranking: Ranking) -> str:
     msg = (f"{top[name_col]} explains {100 * top['explained']:.0f} % of the residual "
            f"(z = {top['z']:.1f}, threshold {ranking.z_threshold:.1f}; signature {top['candidate']})")
     others = t[(t["detected"]) & (t[name_col] != top[name_col])].drop_duplicates(name_col)
+    if tbk and ranking.confirm:
+        shares = {str(r.candidate): r.explained for r in t.itertuples()}
+        parts = [f"{_base(c)} {100 * shares.get(c, float('nan')):.0f} %" for c in ranking.contenders]
+        return (f"{ranking.verdict} is named by the tie-break: the linear ranking puts {_join(parts)} of the "
+                f"residual (separation z = {ranking.separation_z:.1f}); with the runner-up's share at least "
+                f"{ranking.confirm_share:.0%} of the top's, the first-order fits cannot rank them; {tbk}")
     if tbk and ranking.ambiguous:
         a, b = ranking.ambiguous
         msg = (f"{ranking.verdict} is named by the tie-break: {_base(a)} and {_base(b)} both clear the detection "
