@@ -162,9 +162,9 @@ def check_compatible_arrays(f_a, series_a, width_a, n_bins_a, f_b, series_b, wid
     have_w = width_a is not None and width_b is not None
     wa = np.asarray(width_a) if have_w else np.zeros(1)
     wb = np.asarray(width_b) if have_w else np.zeros(1)
-    if n_bins_a != n_bins_b or wa.shape != wb.shape or not np.allclose(wa, wb, rtol=1e-12):
-        bad = "number of bins" if n_bins_a != n_bins_b or wa.shape != wb.shape else \
-            f"bin width of {pdfs.SERIES[int(np.argmax(np.abs(wa - wb)))]}"
+    same_n = n_bins_a == n_bins_b and wa.shape == wb.shape
+    if not same_n or not np.allclose(wa, wb, rtol=1e-12):
+        bad = "number of bins" if not same_n else f"bin width of {pdfs.SERIES[int(np.argmax(np.abs(wa - wb)))]}"
         raise ValueError(f"{name_a} and {name_b} PDFs are on different bins ({bad}): "
                          "use the same analysis bin widths and pdf_n_bins")
 

@@ -418,11 +418,10 @@ def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, b
     cmp["stage"] = "strength"
     ranking.tie_break = cmp
     winner = cmp["winner"]
-    if winner is None:
-        if ranking.confirm:  # the calibrated fits do not confirm the linear separation
-            ranking.ambiguous = tuple(ranking.contenders[:2])
-            ranking.verdict = R.UNEXPLAINED
-            ranking.verdict_signature = None
+    if winner is None:  # no calibrated fit beats the others: "unexplained", naming the top pair
+        ranking.ambiguous = tuple(ranking.contenders[:2])
+        ranking.verdict = R.UNEXPLAINED
+        ranking.verdict_signature = None
         return None, cals
     ranking.verdict_signature = winner
     ranking.verdict = SG.base_name(winner)
