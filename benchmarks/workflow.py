@@ -251,8 +251,8 @@ def main(argv=None) -> int:
         print(f"job_process_cpu_s={sum(process) / len(process):.2f}")
     print(f"job_after_runs_cpu_s={after_runs:.2f}")
     print(f"job_cpu_s_per_hour={per_hour_cpu:.2f}")
-    for i, k in enumerate(split):
-        v = sum(sp[i] for _, sp in later) / len(later) / runs_per_hour
+    part_s = [sum(sp[i] for _, sp in later) / len(later) / runs_per_hour for i in range(len(split))]
+    for k, v in zip(split, part_s):
         print(f"{k[:-2]}_ms_per_run={1000 * v:.1f}")
     job_full = startup + setup + max(first_extra, 0.0) + max(write, after_runs) + FULL_HOURS * per_hour_cpu
     full_ctl = dag_ctl["controller_s"] + (FULL_JOBS + FULL_HOURS + 3) * ctl_per_job
@@ -274,22 +274,23 @@ def main(argv=None) -> int:
     print(f"skill_noise_ms_per_cell={1000 * noise_cell:.1f}")
     full_skill = per_store * FULL_JOBS + per_cell * FULL_CONFIGS * FULL_HOURS + noise_cell * 8 * FULL_HOURS
     print(f"full_skill_min={full_skill / 60:.1f}")
-    print(f"full_catalog_skill_wall_min_2cores={(full_cpu_s / 2 + full_skill) / 60:.1f}")
+    wall_min = (full_cpu_s / 2 + full_skill) / 60
+    print(f"full_catalog_skill_wall_min_2cores={wall_min:.1f}")
     size = sum(store_size_bytes(p) for p in stores)
     print(f"store_bytes_per_run={size / n_runs:.0f}")
-    print(f"full_store_gb={size / n_runs * FULL_CONFIGS * FULL_HOURS * 3 / 1e9:.2f}")
+    full_store_gb = size / n_runs * FULL_CONFIGS * FULL_HOURS * 3 / 1e9
+    print(f"full_store_gb={full_store_gb:.2f}")
     fmb = sum(f["bytes"] for f in forcing) / len(forcing) / 1e6
     print(f"forcing_file_mb={fmb:.1f}")
     print(f"full_forcing_gb={fmb * FULL_HOURS / 1e3:.2f}")
     rss = [a["max_rss_mb"] for a in attrs] + [f["max_rss_mb"] for f in forcing] + [sk["max_rss"]]
     print(f"max_rss_mb={max(rss):.0f}")
-    steady_ms = sum(sum(sp[i] for _, sp in later) / len(later) / runs_per_hour for i in range(len(split))) * 1e3
+    steady_ms = 1000 * sum(part_s)
     base_ms = baseline_seconds(cfg, hydro, ids[:2], hours[0]) * 1e3
     print(f"baseline_ms_per_run={base_ms:.1f}")
     print(f"speedup_vs_single_run_path={base_ms / steady_ms:.2f}")
-    wall_min = (full_cpu_s / 2 + full_skill) / 60
     print(f"target_catalog_skill_min=30 ratio={wall_min / 30:.2f}")
-    print(f"target_store_gb=2 ratio={size / n_runs * FULL_CONFIGS * FULL_HOURS * 3 / 1e9 / 2:.2f}")
+    print(f"target_store_gb=2 ratio={full_store_gb / 2:.2f}")
     print(f"target_job_rss_mb=2048 ratio={max(rss) / 2048:.2f}")
     print(f"machine={machine()}")
     print(f"work_dir={work}")
