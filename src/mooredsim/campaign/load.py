@@ -11,7 +11,9 @@ Processing of a motion file, in order:
 2. time stamps: finite, strictly increasing (duplicates and steps back are errors),
    sampling interval against the manifest ``sampling_rate_hz`` (1 % tolerance); stamps
    are snapped to the uniform grid ``t0 + k / fs`` (deviations above 10 % of a sample are
-   reported) and missing stamps become gaps;
+   reported, above :data:`MAX_SNAP_FRACTION` of a sample they are an error: the axis is
+   not uniform) and missing stamps become gaps; a netCDF file with a ``time``
+   coordinate that disagrees with ``time_s`` is an error;
 3. gaps (NaN, empty cells or missing stamps), per channel: interior gaps of at most
    ``max_gap_s`` are interpolated linearly (warning); longer gaps split the record into
    segments (warning), gaps at either end are trimmed (warning); pieces shorter than
@@ -66,6 +68,10 @@ DEFAULT_MAX_GAP_S = 2.0
 DEFAULT_MIN_DURATION_S = 3000.0
 #: gap-free pieces shorter than this are dropped (too short for zero-crossing statistics), s
 MIN_SEGMENT_S = 30.0
+#: a time stamp further than this fraction of a sample from the uniform grid is an
+#: error (the axis is not uniform: a rate change or a wrong rate); closer ones are
+#: clock jitter, snapped to the grid (a warning above 0.1 of a sample)
+MAX_SNAP_FRACTION = 0.25
 #: cells read as missing values in motion CSV files
 _NA_CELLS = ["", "nan", "NaN", "NA"]
 #: at most this many positions are listed in one message
@@ -300,6 +306,18 @@ def _read_motion_table(path: Path, rel: str, manifest_units: dict, probs: _Probl
                 mu = manifest_units.get(c)
                 if mu is not None and canonical_unit(mu) != canonical_unit(unit):
                     probs.add("error", rel, None, c, f"units attribute {unit!r} disagrees with the manifest ({mu!r})")
+            other = ds.variables.get("time")
+            if TIME_COLUMN in table and other is not None and other.ndim == 1 and other.size == table[TIME_COLUMN].size:
+                try:
+                    t_other = np.asarray(other.values, dtype=float)
+                except (TypeError, ValueError):
+                    t_other = None
+                if t_other is None or not np.allclose(t_other, table[TIME_COLUMN], rtol=0, atol=1e-6):
+                    probs.add("error", rel, None, TIME_COLUMN,
+                              f"the file has two time axes that disagree: {TIME_COLUMN!r} and 'time' "
+                              f"(units {other.attrs.get('units')!r}); keep only {TIME_COLUMN!r} (s from the hour's start)")
+                    return None
+            names = [c for c in names if c != "time" or other is None or other.ndim != 1]
     else:
         probs.add("error", rel, None, None, f"unknown motion-file type {path.suffix!r}: use .csv or .nc")
         return None
@@ -358,8 +376,8 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     if fs_nominal is not None:
         if abs(fs_file - fs_nominal) > 0.01 * fs_nominal:
             probs.add("error", rel, None, TIME_COLUMN,
-                      f"median sampling interval {dt_file:.6g} s ({fs_file:.6g} Hz) disagrees with the manifest "
-                      f"sampling_rate_hz = {fs_nominal:g}")
+                      f"median sampling interval {dt_file:.6g} s ({fs_file:.6g} Hz) disagrees with the stated "
+                      f"sampling_rate_hz = {fs_nominal:g} (manifest sensor.sampling_rate_hz)")
             return None
         fs = float(fs_nominal)
     try:
@@ -376,6 +394,12 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     if np.any(np.diff(k) == 0):
         r = int(np.flatnonzero(np.diff(k) == 0)[0]) + 2
         probs.add("error", rel, r, TIME_COLUMN, f"two time stamps fall on the same {1 / fs:g}-s sample (irregular sampling)")
+        return None
+    if jitter.max() > MAX_SNAP_FRACTION / fs:
+        r = int(np.argmax(jitter)) + 1
+        probs.add("error", rel, r, TIME_COLUMN,
+                  f"time stamps are not on a uniform {fs:g}-Hz grid: row {r} is {jitter.max():.3g} s "
+                  f"({jitter.max() * fs:.2f} of a sample) off it (a rate change, or a wrong sampling rate)")
         return None
     if jitter.max() > 0.1 / fs:
         r = int(np.argmax(jitter)) + 1
@@ -459,6 +483,44 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     record = record.assign_coords(segment=("time", seg_id))
     segments = [record.isel(time=slice(a, b)) for a, b in pieces]
     return record, segments
+
+
+def read_motion_file(path, dt_s: float, *, sampling_rate_hz: float | None = None,
+                     max_gap_s: float = DEFAULT_MAX_GAP_S, min_duration_s: float = DEFAULT_MIN_DURATION_S):
+    """One motion file (CSV or netCDF, the columns of the format) read and processed
+    exactly as :func:`scan_campaign` processes a campaign's (steps 1–6 of the module
+    docstring, the same functions): ``(record, segments, problems)``.
+
+    The time axis is the file's ``time_s`` column / variable — never an assumed rate:
+    the sampling rate is the median interval of the stamps, checked against
+    ``sampling_rate_hz`` when given (a campaign's manifest ``sensor.sampling_rate_hz``,
+    1 % tolerance) and against a netCDF ``time`` coordinate when the file has one.  A
+    missing, non-finite, non-monotonic or non-uniform time axis is an error.  Units
+    are those of the format (a netCDF variable's ``units`` attribute is checked).
+    Raises :class:`CampaignError` listing every error, each naming the file; warnings
+    are returned in ``problems``.
+    """
+    if not (dt_s > 0):
+        raise ValueError(f"dt_s must be positive, got {dt_s}")
+    path = Path(path)
+    rel = str(path)
+    probs = _Problems()
+    if not path.is_file():
+        probs.add("error", rel, None, None, "motion file does not exist")
+        raise CampaignError(list(probs))
+    fs = None if sampling_rate_hz is None else float(sampling_rate_hz)
+    if fs is not None and not (fs > 0 and math.isfinite(fs)):
+        raise ValueError(f"sampling_rate_hz must be positive, got {sampling_rate_hz}")
+    table = _read_motion_table(path, rel, {}, probs)
+    res = None
+    if table is not None and not probs.has_error():  # e.g. time_s in ms: no rate to process with
+        res = _process_motion(table, rel, path.stem, fs, float(dt_s), float(max_gap_s), float(min_duration_s), probs)
+    elif not probs.has_error():
+        probs.add("error", rel, None, TIME_COLUMN, f"no time axis: the file has no {TIME_COLUMN!r} column / variable")
+    if res is None or probs.has_error():
+        raise CampaignError(list(probs))
+    record, segments = res
+    return record, segments, list(probs)
 
 
 # --------------------------------------------------------------------------- campaign
