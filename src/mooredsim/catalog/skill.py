@@ -69,14 +69,10 @@ def measured_summaries(records: dict, hours: pd.DataFrame, analysis_cfg: dict) -
     are computed with the store settings (:func:`mooredsim.catalog.jobs.store_analysis_cfg`).
     Hours of the table without a record raise, naming them.
     """
-    from mooredsim.analysis.skill import summarise
-    from mooredsim.catalog.jobs import store_analysis_cfg
-
-    acfg = store_analysis_cfg(analysis_cfg)
     missing = [h for h in hours["hour_id"] if h not in records]
     if missing:
         raise SkillError(f"the campaign has no measured record for hours {missing}")
-    parts = [summarise(records[h], acfg) for h in hours["hour_id"]]
+    parts = [measured_summary(records[h], analysis_cfg) for h in hours["hour_id"]]
     ds = xr.concat(parts, dim="hour", coords="minimal", compat="override", join="override",
                    combine_attrs="drop_conflicts")
     return ds.assign_coords(hour=("hour", hours["hour_id"].astype(str).to_numpy()),
@@ -84,19 +80,68 @@ def measured_summaries(records: dict, hours: pd.DataFrame, analysis_cfg: dict) -
                             plan=("hour", hours["plan"].astype(str).to_numpy()))
 
 
-def usable_record(campaign, hour_id: str) -> xr.DataArray:
-    """The record of an hour to analyse: the whole record when gap-free, else its
-    longest gap-free segment (the loader splits records at gaps > ``max_gap_s``)."""
-    rec = campaign.records[hour_id]
-    if np.isfinite(rec.values).all():
-        return rec
-    segs = campaign.segments.get(hour_id) or []
+def measured_summary(record: xr.DataArray, analysis_cfg: dict) -> xr.Dataset:
+    """The summary of one measured record (channel, time; SI, on the model step) as the
+    skill stage makes it: :func:`mooredsim.analysis.skill.summarise` with the store
+    settings (:func:`mooredsim.catalog.jobs.store_analysis_cfg`: spectra up to
+    :data:`~mooredsim.catalog.store.STORE_F_MAX_HZ`, cut at ``analysis.f_max_hz`` when
+    scored)."""
+    from mooredsim.analysis.skill import summarise
+    from mooredsim.catalog.jobs import store_analysis_cfg
+
+    return summarise(record, store_analysis_cfg(analysis_cfg))
+
+
+def longest_gap_free(record: xr.DataArray, segments, name: str) -> xr.DataArray:
+    """The part of a loaded record to analyse: the whole record when gap-free, else its
+    longest gap-free segment (the loader splits records at gaps > ``max_gap_s``);
+    ``name`` (the hour or the file) is named in the warning and the error."""
+    if np.isfinite(record.values).all():
+        return record
+    segs = list(segments or [])
     if not segs:
-        raise SkillError(f"hour {hour_id!r}: the measured record has gaps and no gap-free segment")
+        raise SkillError(f"{name}: the measured record has gaps and no gap-free segment")
     best = max(segs, key=lambda s: s.sizes["time"])
-    log.warning("hour %s: record has gaps; analysing its longest gap-free segment (%.0f s)", hour_id,
+    log.warning("%s: record has gaps; analysing its longest gap-free segment (%.0f s)", name,
                 best.sizes["time"] * float(best["time"].values[1] - best["time"].values[0]))
     return best
+
+
+def usable_record(campaign, hour_id: str) -> xr.DataArray:
+    """The record of an hour to analyse (:func:`longest_gap_free` of the campaign's record)."""
+    return longest_gap_free(campaign.records[hour_id], campaign.segments.get(hour_id), f"hour {hour_id!r}")
+
+
+def at_store_precision(summaries: xr.Dataset) -> xr.Dataset:
+    """Model summaries as the skill stage reads them from a catalog store: the
+    floating-point variables rounded to the store's float32
+    (:class:`mooredsim.catalog.store.ChunkAccumulator`) and read back as float64."""
+    out = summaries.copy()
+    for name, var in summaries.data_vars.items():
+        if np.issubdtype(var.dtype, np.floating):
+            out[name] = var.astype(np.float32).astype(np.float64)
+    return out
+
+
+def score_pair(model_summaries: xr.Dataset, measured: xr.Dataset, analysis_cfg: dict) -> xr.Dataset:
+    """The skill stage's score of one (configuration, hour) cell, as a score Dataset
+    (:func:`mooredsim.analysis.skill.score_from_summaries`' variables).
+
+    ``model_summaries``: the per-seed summaries of the runs (``seed`` dim), computed as a
+    catalog job computes them (:func:`mooredsim.catalog.jobs.summarise_run`: the runs
+    through the deterministic sensor chain, store settings); ``measured``: the hour's
+    :func:`measured_summary`.  Both are cut at ``analysis.f_max_hz`` (:func:`cut_band`),
+    the model's held at the store's precision (:func:`at_store_precision`), then
+    scored by the same analysis functions as :func:`score_stores`' cells
+    (:func:`score_arrays`; the catalog's fast :func:`score_cells` equals it).  So
+    ``mooredsim compare`` of a run and a measured file gives the skill table's numbers.
+    """
+    from mooredsim.analysis.skill import score_from_summaries
+
+    fmax = float(analysis_cfg["f_max_hz"])
+    model = at_store_precision(cut_band(model_summaries, fmax))
+    meas = cut_band(measured, fmax)
+    return score_from_summaries(model, meas)
 
 
 def write_measured_summaries(campaign_folder, dt_s: float, analysis_cfg: dict, out_path,
