@@ -41,6 +41,24 @@ def measured_csv(x: np.ndarray, path) -> None:
     df.to_csv(path, index=False)
 
 
+def measured_nc(x: np.ndarray, path) -> None:
+    """The measured motion file in the campaign's netCDF layout (time_s over dim time)."""
+    from mooredsim.campaign.format import FILE_UNITS, make_record, record_to_file_table
+
+    table = record_to_file_table(make_record(x, np.arange(x.shape[1]) * DT))
+    xr.Dataset({c: ("time", table[c].to_numpy(), {"units": FILE_UNITS[c]}) for c in table.columns if c != "time_s"},
+               coords={"time_s": ("time", table["time_s"].to_numpy(), {"units": "s"})}).to_netcdf(path)
+
+
+def sensed(x: np.ndarray) -> np.ndarray:
+    """The record of a run as compare sees it: through the default sensor chain
+    (heave high-pass, displacements about their mean)."""
+    from mooredsim.analysis.cli import compare_settings
+    from mooredsim.campaign.chain import model_record
+
+    return model_record(run_dataset(x), compare_settings()["sensor"]).values
+
+
 def test_record_from_run_keeps_values_and_orders_channels():
     """record_from_run copies motion (dof order Surge…Yaw, even if stored shuffled) and the
     sensor accelerations unchanged into channels surge…acc_z (exact)."""
@@ -66,12 +84,13 @@ def test_measured_csv_degrees_are_converted_to_radians(tmp_path):
 
 
 def test_compare_of_a_run_with_itself_scores_perfectly(tmp_path):
-    """`mooredsim compare` with the measured CSV made from the model run itself: every BHA 1,
-    CORR 1, nRMSE 0 in scores.csv (a wrong degree conversion would break the rotation
-    PDFs and spectra)."""
-    x = process(3, 9000)
+    """`mooredsim compare` with the measured CSV made from the model run itself, as the
+    sensor chain reports it: every BHA 1, CORR 1, nRMSE 0 in scores.csv, to the store's
+    float32 precision (a wrong degree conversion would break the rotation PDFs and
+    spectra)."""
+    x = process(3, 18000)
     run_dataset(x).to_netcdf(tmp_path / "run0.nc")
-    measured_csv(x, tmp_path / "meas.csv")
+    measured_csv(sensed(x), tmp_path / "meas.csv")
     rc = cli.main(["--measured", str(tmp_path / "meas.csv"), "--model", str(tmp_path / "run0.nc"),
                    "--out", str(tmp_path / "out"), "--no-figures"])
     assert rc == 0
@@ -79,18 +98,18 @@ def test_compare_of_a_run_with_itself_scores_perfectly(tmp_path):
     table = pd.read_csv(tmp_path / "out" / "scores.csv")
     bha = table[table.metric == "bha"].value.to_numpy()
     assert bha.size == 27
-    np.testing.assert_allclose(bha, 1.0, rtol=1e-12)
-    np.testing.assert_allclose(table[table.metric == "corr"].value, 1.0, rtol=1e-12)
-    np.testing.assert_allclose(table[table.metric == "nrmse"].value, 0.0, atol=1e-10)
+    np.testing.assert_allclose(bha, 1.0, rtol=1e-6)
+    np.testing.assert_allclose(table[table.metric == "corr"].value, 1.0, rtol=1e-6)
+    np.testing.assert_allclose(table[table.metric == "nrmse"].value, 0.0, atol=1e-5)
 
 
 def test_compare_writes_scores_noise_floor_and_figures(tmp_path):
-    """Three 1-h runs against a 30-min measurement: scores.nc holds each metric with its
+    """Three 2-h runs against a 1-h measurement: scores.nc holds each metric with its
     noise floor (finite std from 3 seeds × 2 pieces = 6 comparisons), scores.csv the same
     numbers, and the four PNG figures are written."""
     for s in range(3):
-        run_dataset(process(10 + s, 18000)).to_netcdf(tmp_path / f"run{s}.nc")
-    run_dataset(process(20, 9000)).to_netcdf(tmp_path / "meas.nc")
+        run_dataset(process(10 + s, 36000)).to_netcdf(tmp_path / f"run{s}.nc")
+    measured_nc(process(20, 18000), tmp_path / "meas.nc")
     out = tmp_path / "out"
     rc = cli.main(["--measured", str(tmp_path / "meas.nc"), "--model",
                    *[str(tmp_path / f"run{s}.nc") for s in range(3)], "--out", str(out), "--label", "test hour"])
@@ -108,10 +127,11 @@ def test_compare_writes_scores_noise_floor_and_figures(tmp_path):
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000, png
 
 
-def test_compare_reports_a_missing_measured_file(tmp_path):
-    with pytest.raises(FileNotFoundError, match="nope.csv"):
-        cli.main(["--measured", str(tmp_path / "nope.csv"), "--model", str(tmp_path / "r.nc"),
-                  "--out", str(tmp_path / "o")])
+def test_compare_reports_a_missing_measured_file(tmp_path, capsys):
+    """A missing measured file: exit status 1 and a message naming it, no traceback."""
+    rc = cli.main(["--measured", str(tmp_path / "nope.csv"), "--model", str(tmp_path / "r.nc"),
+                   "--out", str(tmp_path / "o")])
+    assert rc == 1 and "nope.csv" in capsys.readouterr().err
 
 
 def test_compare_manifest_aggregates_hours(tmp_path):
@@ -120,9 +140,9 @@ def test_compare_manifest_aggregates_hours(tmp_path):
     per-hour values (1e-12); a manifest naming two measured files for one hour is refused."""
     rows = []
     for h in ("h1", "h2"):
-        run_dataset(process({"h1": 51, "h2": 52}[h], 6000)).to_netcdf(tmp_path / f"{h}_meas.nc")
+        measured_nc(process({"h1": 51, "h2": 52}[h], 18000), tmp_path / f"{h}_meas.nc")
         for s in range(2):
-            run_dataset(process(100 + 10 * s + len(rows), 6000)).to_netcdf(tmp_path / f"{h}_run{s}.nc")
+            run_dataset(process(100 + 10 * s + len(rows), 18000)).to_netcdf(tmp_path / f"{h}_run{s}.nc")
             rows.append({"hour_id": h, "measured": f"{h}_meas.nc", "model": f"{h}_run{s}.nc"})
     pd.DataFrame(rows).to_csv(tmp_path / "hours.csv", index=False)
     assert cli.main(["--manifest", str(tmp_path / "hours.csv"), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
@@ -135,5 +155,5 @@ def test_compare_manifest_aggregates_hours(tmp_path):
     bad = pd.DataFrame(rows)
     bad.loc[0, "measured"] = "h2_meas.nc"
     bad.to_csv(tmp_path / "bad.csv", index=False)
-    with pytest.raises(ValueError, match="hour 'h1' names 2 measured files"):
+    with pytest.raises(cli.CompareError, match="hour 'h1' names 2 measured files"):
         cli.read_manifest(tmp_path / "bad.csv")

@@ -73,8 +73,11 @@ def read_record(path: str | Path) -> xr.DataArray:
     """Read a record from ``.csv`` (measured columns) or ``.nc``.
 
     A netCDF file may hold a run (``motion`` and ``acceleration_sensor``), a Dataset with
-    the measured columns as variables over ``time`` (``time`` in s), or a DataArray with
-    dims (channel, time).
+    the measured columns as variables (a campaign motion file, time in its ``time_s``
+    variable, or over a ``time`` coordinate in s), or a DataArray with dims (channel,
+    time).  A file without a time axis is refused (a dimension without coordinate would
+    number the samples).  No resampling and no sensor chain here: ``mooredsim compare``
+    reads measurements with :func:`mooredsim.campaign.load.read_motion_file`.
     """
     path = Path(path)
     if not path.exists():
@@ -85,12 +88,21 @@ def read_record(path: str | Path) -> xr.DataArray:
         raise ValueError(f"record file {path}: unknown format {path.suffix!r} (use .csv or .nc)")
     with xr.open_dataset(path) as ds:
         ds = ds.load()
+    cols = list(CHANNEL_FILE_COLUMNS.values())
+    if all(c in ds for c in cols) and "time_s" in ds.variables:
+        # a motion file of the campaign format: the time axis is its time_s variable
+        df = pd.DataFrame({c: ds[c].values for c in cols})
+        df["time_s"] = np.asarray(ds["time_s"].values, dtype=float)
+        return record_from_table(df, name=path.name)
+    if "time" not in ds.variables:
+        # xarray would number the samples 0, 1, 2 … (an assumed 1-Hz rate)
+        raise ValueError(f"record file {path}: no time axis (neither a 'time_s' variable nor a 'time' "
+                         "coordinate in s)")
     if "motion" in ds and "acceleration_sensor" in ds:
         return record_from_run(ds)
-    cols = list(CHANNEL_FILE_COLUMNS.values())
     if all(c in ds for c in cols):
         df = pd.DataFrame({c: ds[c].values for c in cols})
-        df["time_s"] = ds["time"].values.astype(float)
+        df["time_s"] = np.asarray(ds["time"].values, dtype=float)
         return record_from_table(df, name=path.name)
     arrays = [v for v in ds.data_vars.values() if set(v.dims) == {"channel", "time"}]
     if len(arrays) == 1:
