@@ -591,8 +591,9 @@ def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
                           f"motion file {rel!r} of hour {hid!r} does not exist{suggest(rel, sorted(on_disk))}")
                 continue
             table = _read_motion_table(path, rel, manifest_units, probs)
-            if table is None:
-                continue
+            if table is None or any(p.severity == "error" and p.file == rel and p.column == TIME_COLUMN
+                                    for p in probs):
+                continue  # no time axis to process with (e.g. time_s in ms)
             res = _process_motion(table, rel, hid, fs_nominal, dt_s, max_gap_s, min_duration_s, probs)
             if res is not None:
                 records[hid], segments[hid] = res
