@@ -208,6 +208,34 @@ def test_e2e_skill_selection_recovers_the_truth_and_validates(e2e):
 
 
 @pytest.mark.slow
+def test_e2e_compare_reproduces_the_skill_table(e2e, tmp_path):
+    """`mooredsim compare` of a campaign hour and the regenerated catalog runs of every
+    stored configuration of that hour: BHA, nRMSE, CORR (per item and joint) equal the
+    workflow's skill.nc to 1e-9 — real solver runs, real stores, the workflow's configs."""
+    from mooredsim.analysis import cli
+    from mooredsim.catalog.regenerate import regenerate_to_file
+
+    res = e2e["dir"] / "results_quick"
+    cfgs = [str(CONFIG), str(QUICK), str(e2e["over"])]
+    skill = xr.load_dataset(res / "skill" / "all" / "skill.nc")
+    forcing = pd.read_csv(e2e["dir"] / "campaign" / "forcing.csv")
+    hour = "E1"
+    motion = e2e["dir"] / "campaign" / forcing.set_index("hour_id").loc[hour, "motion_file"]
+    seeds = load_config(*cfgs, base_dir=REPO)["simulation"]["seeds"]
+    for cid in SUBSET:
+        runs = [regenerate_to_file(cfgs, cid, hour, s, tmp_path / f"run_{cid}_{s}.nc", base_dir=REPO,
+                                   hydro_path=res / "hydro" / "hydrodb.nc") for s in seeds]
+        out = tmp_path / f"cmp_{cid}"
+        assert cli.main(["--measured", str(motion), "--model", *map(str, runs), "--out", str(out), "--config", *cfgs,
+                         "--base-dir", str(REPO), "--sampling-rate-hz", "5", "--no-figures"]) == 0
+        sc = xr.load_dataset(out / "scores.nc")
+        cell = skill.sel(config=cid, hour=hour)
+        for a, b in (("joint_bha", "bha_joint"), ("joint_nrmse", "nrmse_joint"), ("joint_corr", "corr_joint"),
+                     ("bha", "bha"), ("nrmse", "nrmse"), ("corr", "corr")):
+            np.testing.assert_allclose(sc[b].values, cell[a].values, rtol=0, atol=1e-9, err_msg=f"{cid} {a}")
+
+
+@pytest.mark.slow
 def test_e2e_truth_is_read_only_by_truth_recovery(e2e):
     """Job level: every output of the executed DAG with the input files of its job."""
     out = run_snakemake(TARGETS + ["--detailed-summary"], e2e["dir"],
