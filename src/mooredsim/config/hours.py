@@ -36,7 +36,8 @@ def read_hours(path) -> pd.DataFrame:
     for a missing or unknown column or a bad value (Hm0 < 0, direction outside
     [0, 360), unknown shape …).
     """
-    from mooredsim.config.validate import hour_problems
+    from mooredsim.config.tables import BLANK_OK
+    from mooredsim.config.validate import cell_problems, hour_problems
 
     head = pd.read_csv(path, nrows=0)
     missing = [c for c in HOUR_COLUMNS if c not in head.columns]
@@ -51,6 +52,11 @@ def read_hours(path) -> pd.DataFrame:
     df = pd.read_csv(path, dtype={c: str for c in _STR_COLS})
     for c in _STR_COLS:
         df[c] = df[c].fillna("").str.strip()
+    numeric = [c for c in (*HOUR_COLUMNS, *OPTIONAL_COLUMNS) if c in df.columns and c not in _STR_COLS]
+    bad = cell_problems(df, numeric, BLANK_OK[("hours_table",)],
+                        lambda i, c: f"{path}[{df['hour_id'].iloc[i]}].{c} (line {i + 2})")
+    if bad:
+        raise ConfigError([f"{w}: {what} (value {v!r})" for w, what, v in bad])
     if df["hour_index"].isna().any():
         raise ConfigError(f"{path}.hour_index: empty value")
     df["hour_index"] = df["hour_index"].astype(int)

@@ -50,6 +50,23 @@ STRING_COLUMNS = {
 }
 
 
+#: table key path -> numeric columns that may be left empty (a partition that is absent,
+#: an optional current, a Table 4 entry that does not apply to the row); every other
+#: numeric cell must hold a finite number
+BLANK_OK: dict[tuple[str, ...], frozenset[str]] = {
+    ("hours_table",): frozenset({*PARTITION_COLUMNS, "current_speed_ms", "current_dir_deg"}),
+    ("operability", "spectral_types_table"): frozenset(PARTITION_COLUMNS),
+    ("catalog", "table4_table"): frozenset({"diameter_opt1_mm", "pretension_opt1_kN", "hysteresis_opt1_pct",
+                                            "z_opt1_offset_m"}),
+}
+
+#: table key path -> column whose value groups the rows of one curve (tables without an id)
+GROUP_COLUMN: dict[tuple[str, ...], str] = {
+    ("berth", "fender_curves_table"): "type",
+    ("mooring", "curves_table"): "curve",
+}
+
+
 def key_name(key: tuple[str, ...]) -> str:
     return ".".join(key)
 
