@@ -242,6 +242,37 @@ REFUSED = {
     "plan names an unknown line while lines.csv has a bad id": (
         cells(cell("lines.csv", "L4", "line", ""), key(("mooring", "plans", "b"), ["L1", "L11"])),
         ["mooring.plans.b", "L11"]),
+    # --- roles, decks, dates, frequencies
+    "head line leading aft": (cell("lines.csv", "L1", "bollard", "B02"),
+                              ["mooring.lines_table[L1].role", "lines.csv", "line 2", "leads forward", "B02"]),
+    "aft spring leading aft": (cell("lines.csv", "L6", "bollard", "B11"),
+                               ["mooring.lines_table[L6].role", "leads forward"]),
+    "breast line running along the ship": (cell("lines.csv", "L7", "bollard", "B11"),
+                                           ["mooring.lines_table[L7].role", "breast line", "9 m along"]),
+    "unknown mooring deck": (cell("fairleads.csv", "FB2", "deck", "fore"),
+                             ["ship.fairleads_table[FB2].deck", "unknown mooring deck"]),
+    "bow-deck fairlead abaft midship": (cell("fairleads.csv", "FS4", "deck", "bow"),
+                                        ["ship.fairleads_table[FS4].x_m", "bow deck", "abaft midship"]),
+    "fender curve never at its rated reaction": (
+        cells(cell("fender_curves.csv", ("cylindrical", 6), "reaction_pct", "90"),
+              cell("fender_curves.csv", ("cylindrical", 7), "reaction_pct", "95")),
+        ["berth.fender_curves_table[cylindrical].reaction_pct", "rated reaction"]),
+    "event date not a calendar date": (key(("events", "A", "date"), "2020-02-30"),
+                                       ["events.A.date", "calendar date"]),
+    "hour starting off its event's clock": (cell("hours.csv", "E3", "start_time", "2020-02-18T21:00:00Z"),
+                                            ["hours_table[E3].start_time", "hours.csv", "2020-02-18T19:00:00"]),
+    "hour index not whole": (cell("hours.csv", "A2", "hour_index", "1.5"),
+                             ["hours_table[A2].hour_index", "whole number"]),
+    "spectra beyond the database": (key(("analysis", "f_max_hz"), 0.6),
+                                    ["analysis.f_max_hz", "database's highest frequency", "0.4775 Hz"]),
+    "every table broken at once": (
+        cells(cell("fairleads.csv", "FB1", "z_m", ""), cell("bollards.csv", "B01", "z_m", "x"),
+              cell("caissons.csv", "1", "y_face_m", ""), cell("fenders.csv", "F01", "z_m", "x"),
+              cell("fender_curves.csv", ("spc", 1), "reaction_pct", ""), cell("lines.csv", "L1", "line", ""),
+              cell("line_curves.csv", ("low_new", 1), "strain", "x"), cell("line_mbl.csv", "64", "mbl_kN", ""),
+              cell("hours.csv", "A1", "sea_level_m", "x"), cell("spectral_types.csv", "ST1", "tp_1_s", "x"),
+              cell("table4.csv", "L1", "diameter_opt1_mm", "x")),
+        ["hours_table[A1].sea_level_m", "hours.csv", "line 2", "not a number"]),
     # --- probabilities
     "probabilities above 100 %": (cell("spectral_types.csv", "ST2", "prob_occurrence_pct", "99.5"),
                                   ["operability.spectral_types_table.prob_occurrence_pct", "sum to <= 100"]),
@@ -261,8 +292,11 @@ ACCEPTED = {
     "probabilities summing below 100 %": (cells(), "Table 5 lists 5 of the spectral types (27.3 %)"),
     "table4 blank cells": (cells(), "a line has no hysteresis, a fender no diameter"),
     "IMU on the bridge": (key(("ship", "sensor_ship_m", "z"), 26.0), "below the windage-profile top 30.4 m"),
-    "fairlead at the stern end": (cell("fairleads.csv", "FS4", "x_m", "-85.0"),
+    "fairlead at the stern end": (cell("fairleads.csv", "FS2", "x_m", "-85.0"),
                                   "within the 12.55 m overhang beyond the aft perpendicular"),
+    "stern line almost abeam": (cells(), "L9 runs 2.5 m aft over 11 m across: a stern line leads aft, nothing more"),
+    "hour start times with an offset": (cell("hours.csv", "E1", "start_time", "2020-02-18T18:00:00+01:00"),
+                                        "the same instant as 17:00 UTC"),
 }
 
 

@@ -21,6 +21,7 @@ stated in ``config/README.md``.
 from __future__ import annotations
 
 import copy
+import datetime
 import os
 from functools import lru_cache
 from pathlib import Path
@@ -38,6 +39,11 @@ from mooredsim.conventions import HOUR_COLUMNS
 SCHEMA_PATH = Path(__file__).with_name("schema.yaml")
 LINE_ROLES = ("head", "fore_spring", "aft_spring", "aft_breast", "stern", "breast")
 FENDER_TYPES = ("spc", "cylindrical")
+FAIRLEAD_DECKS = ("bow", "stern")
+#: the lead a line of each role takes from its fairlead to its bollard (OCIMF MEG4's
+#: terms): sign of the bollard's x minus the fairlead's (+1 forward, -1 aft), or 0 for
+#: a breast line, which runs more across the ship than along it
+ROLE_LEAD = {"head": 1, "fore_spring": -1, "aft_spring": 1, "stern": -1, "breast": 0, "aft_breast": 0}
 SHAPES = ("jonswap", "pm", "tma")
 OPTIONAL_HOUR_COLUMNS = ("current_speed_ms", "current_dir_deg")
 
@@ -282,6 +288,10 @@ class _Checker:
         fmax = self.cfg["analysis"].get("f_max_hz", 0.0)
         if fmax > 0.5 / dt:
             self.add("analysis.f_max_hz", f"above the Nyquist frequency 1/(2 dt) = {0.5 / dt} Hz", fmax)
+        f_db = float(self.cfg["hydro"]["omega_max_rad_s"]) / (2.0 * np.pi)
+        if fmax > f_db:
+            self.add("analysis.f_max_hz", f"above the database's highest frequency hydro.omega_max_rad_s / 2π = "
+                     f"{f_db:.4g} Hz: the model has no wave forcing there to compare", fmax)
 
     def berth_tables(self):
         BOL, FEN, CUR, CAI = (("berth", "bollards_table"), ("berth", "fenders_table"),
@@ -344,6 +354,9 @@ class _Checker:
                              f"must increase strictly (previous point {d[k]:g})", d[k + 1])
                 for k in np.flatnonzero(r < 0):
                     self.add(self.at(CUR, typ, "reaction_pct", line + k), "negative reaction", r[k])
+                if r.max() < 100.0:
+                    self.add(self.at(CUR, typ, "reaction_pct"), "curve never reaches the rated reaction (100 %), "
+                             "which it is normalised by", r.max())
                 max_defl[typ] = d.max() / 100.0
             for typ in FENDER_TYPES:
                 if typ not in curve_types:
@@ -421,6 +434,12 @@ class _Checker:
             for _, r in fl.iterrows():
                 check(lambda ax, r=r: self.at(FL, r["fairlead"], f"{ax}_m"), r["x_m"], r["y_m"], r["z_m"], T,
                       "waterline")
+                if r["deck"] not in FAIRLEAD_DECKS:
+                    self.add(self.at(FL, r["fairlead"], "deck"), f"unknown mooring deck (one of {list(FAIRLEAD_DECKS)})",
+                             r["deck"])
+                elif (r["x_m"] > 0) != (r["deck"] == "bow"):
+                    self.add(self.at(FL, r["fairlead"], "x_m"), f"on the {r['deck']} deck but "
+                             f"{'ahead of' if r['x_m'] > 0 else 'abaft'} midship", r["x_m"])
 
     def time_step(self):
         """``simulation.dt_s`` against the integrator's stability bound, the sampling of
@@ -448,6 +467,26 @@ class _Checker:
             self.add("simulation.dt_s", f"{n_steps:.3g} steps of one run need {need / 2**30:.3g} GiB of arrays, more "
                      f"than this machine's {mem / 2**30:.3g} GiB of memory", dt)
 
+    def line_lead(self, r, f, b) -> None:
+        """A line leads from its fairlead (at the rest position of ``mooredsim.mooring.
+        layout``) the way its role says: head lines and aft springs forward, stern lines
+        and fore springs aft, breast lines more across than along the ship."""
+        fen = self.t("berth", "fenders_table")
+        s = self.cfg["ship"]
+        dx = float(b["x_m"]) - (float(s["midship_x_m"]) + float(f["x_m"]))
+        lead = ROLE_LEAD[r["role"]]
+        where = self.at(("mooring", "lines_table"), r["line"], "role")
+        if lead and not dx * lead > 0:
+            self.add(where, f"a {r['role']} line leads {'forward' if lead > 0 else 'aft'}, but bollard "
+                     f"{r['bollard']} is {abs(dx):g} m {'aft of' if dx < 0 else 'ahead of'} fairlead {r['fairlead']}",
+                     r["role"])
+        elif lead == 0 and fen is not None:
+            dy = float(b["y_m"]) - (float(fen["face_y_m"].max()) + 0.5 * float(s["beam_m"]) + float(f["y_m"]))
+            if abs(dx) > abs(dy):
+                self.add(where, f"a breast line runs more across the ship than along it, but from fairlead "
+                         f"{r['fairlead']} to bollard {r['bollard']} it runs {abs(dx):g} m along and {abs(dy):g} m "
+                         "across", r["role"])
+
     def mooring(self):
         m = self.cfg["mooring"]
         LIN, CUR, MBL = ("mooring", "lines_table"), ("mooring", "curves_table"), ("mooring", "mbl_table")
@@ -463,6 +502,10 @@ class _Checker:
                     self.add(self.at(LIN, lid, "fairlead"), "no such fairlead in ship.fairleads_table", r["fairlead"])
                 if bollards is not None and r["bollard"] not in bollards:
                     self.add(self.at(LIN, lid, "bollard"), "no such bollard in berth.bollards_table", r["bollard"])
+                elif (bollards is not None and fairleads is not None and r["fairlead"] in fairleads
+                      and r["role"] in ROLE_LEAD):
+                    self.line_lead(r, fl.set_index("fairlead").loc[r["fairlead"]],
+                                   bol.set_index("bollard").loc[r["bollard"]])
         names = set(lines["line"]) if lines is not None else (set(self.ids.get(LIN, ())) or None)
         if names is not None:
             for plan, members in m["plans"].items():
@@ -505,6 +548,12 @@ class _Checker:
         for ev, e in c["events"].items():
             if e["plan"] not in plans:
                 self.add(f"events.{ev}.plan", f"unknown plan (plans: {sorted(plans)})", e["plan"])
+        starts = {}
+        for ev, e in c["events"].items():
+            try:
+                starts[ev] = pd.Timestamp(datetime.date.fromisoformat(e["date"])) + pd.Timedelta(hours=e["start_hour"])
+            except (ValueError, TypeError):
+                self.add(f"events.{ev}.date", "not a calendar date (YYYY-MM-DD)", e["date"])
         for key in ("calibration_event", "validation_event"):
             if c.get(key) not in c["events"]:
                 self.add(key, f"unknown event (events: {sorted(c['events'])})", c.get(key))
@@ -534,9 +583,27 @@ class _Checker:
                     self.add(f"hours_table[{r['hour_id']}].sea_level_m",
                              f"outside the tidal range 0..{tr} m above LWL (+/- 1 m surge)", r["sea_level_m"])
             hidx = pd.to_numeric(hours["hour_index"], errors="coerce")
+            frac = hidx.dropna() % 1 != 0
+            for i in np.flatnonzero(frac.to_numpy()):
+                self.add(self.at(("hours_table",), hours["hour_id"].iloc[i], "hour_index"), "not a whole number",
+                         hidx.iloc[i])
             idx = sorted(hidx.dropna().astype(int).tolist()) if not hidx.isna().any() else None
             if idx != list(range(len(hours))):
-                self.add("hours_table.hour_index", "must be 0..n-1, each once", idx)
+                self.add(self.at(("hours_table",), col="hour_index"), "must be 0..n-1, each once", idx)
+            # the k-th hour of an event (by hour_index) starts k hours after the event
+            for ev, g in hours.sort_values("hour_index").groupby("event", sort=False):
+                if ev not in starts:
+                    continue
+                for k, (_, r) in enumerate(g.iterrows()):
+                    t = pd.Timestamp(r["start_time"])
+                    want = starts[ev] + pd.Timedelta(hours=k)
+                    if t.tzinfo is not None:
+                        t = t.tz_convert("UTC").tz_localize(None)
+                    if t != want:
+                        self.add(self.at(("hours_table",), r["hour_id"], "start_time"),
+                                 f"hour {k + 1} of event {ev} starts at {want.isoformat()} (events.{ev}.date "
+                                 f"{c['events'][ev]['date']}, start_hour {c['events'][ev]['start_hour']})",
+                                 r["start_time"])
 
     def catalog(self):
         from mooredsim.catalog.design import build_catalog, catalog_size, find_config
