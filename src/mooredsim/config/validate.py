@@ -350,10 +350,10 @@ class _Checker:
                 if d[0] != 0 or r[0] != 0:
                     self.add(self.at(CUR, typ, line=line), "curve must start at deflection 0, reaction 0", (d[0], r[0]))
                 for k in np.flatnonzero(np.diff(d) <= 0):
-                    self.add(self.at(CUR, typ, "deflection_pct", line + k + 1),
+                    self.add(self.at(CUR, typ, "deflection_pct", int(g.index[k + 1]) + 2),
                              f"must increase strictly (previous point {d[k]:g})", d[k + 1])
                 for k in np.flatnonzero(r < 0):
-                    self.add(self.at(CUR, typ, "reaction_pct", line + k), "negative reaction", r[k])
+                    self.add(self.at(CUR, typ, "reaction_pct", int(g.index[k]) + 2), "negative reaction", r[k])
                 if r.max() < 100.0:
                     self.add(self.at(CUR, typ, "reaction_pct"), "curve never reaches the rated reaction (100 %), "
                              "which it is normalised by", r.max())
@@ -419,7 +419,8 @@ class _Checker:
                                     "(midship at mid-Lpp, the whole overhang at one end)"))
             if abs(y) > half_b:
                 out.append(("y", y, f"outside the hull: |y| <= beam_m / 2 = {half_b:g} m from the centreline"))
-            if not z_min < z <= z_top if z_min_what == "waterline" else not z_min <= z <= z_top:
+            above = z > z_min if z_min_what == "waterline" else z >= z_min
+            if not (above and z <= z_top):
                 out.append(("z", z, f"not between the {z_min_what} ({z_min:g} m) and the top of the lateral windage "
                                     f"profile (draught_m + 2 windage.lateral_centroid_height_m = {z_top:g} m) "
                                     "above the baseline"))
@@ -455,8 +456,8 @@ class _Checker:
             w = natural_frequency_bound(c, self.tables)
             limit = STABILITY_LIMIT[sim.get("integrator", "verlet")]
             if w * dt >= limit:
-                self.add("simulation.dt_s", f"unstable: the ship on its hydrostatics and fenders (stiffest segment "
-                         f"of each curve, no added mass) has ω_max = {w:.4g} rad/s; the {sim.get('integrator', 'verlet')}"
+                self.add("simulation.dt_s", f"unstable: the ship on its hydrostatics, fenders and lines (stiffest "
+                         f"segment of each curve, no added mass) has ω_max = {w:.4g} rad/s; the {sim.get('integrator', 'verlet')}"
                          f" integrator needs ω_max dt_s < {limit:.4g}, i.e. dt_s < {limit / w:.4g} s", dt)
         n_steps = (float(sim["duration_s"]) + float(sim.get("ramp_s", 0.0))) / dt
         n_lines = len(self.t("mooring", "lines_table")) if self.t("mooring", "lines_table") is not None else 0
@@ -494,6 +495,8 @@ class _Checker:
         if lines is not None:
             fairleads = set(fl["fairlead"]) if fl is not None else None
             bollards = set(bol["bollard"]) if bol is not None else None
+            fl_i = fl.set_index("fairlead") if fl is not None else None
+            bol_i = bol.set_index("bollard") if bol is not None else None
             for _, r in lines.iterrows():
                 lid = r["line"]
                 if r["role"] not in LINE_ROLES:
@@ -504,8 +507,7 @@ class _Checker:
                     self.add(self.at(LIN, lid, "bollard"), "no such bollard in berth.bollards_table", r["bollard"])
                 elif (bollards is not None and fairleads is not None and r["fairlead"] in fairleads
                       and r["role"] in ROLE_LEAD):
-                    self.line_lead(r, fl.set_index("fairlead").loc[r["fairlead"]],
-                                   bol.set_index("bollard").loc[r["bollard"]])
+                    self.line_lead(r, fl_i.loc[r["fairlead"]], bol_i.loc[r["bollard"]])
         names = set(lines["line"]) if lines is not None else (set(self.ids.get(LIN, ())) or None)
         if names is not None:
             for plan, members in m["plans"].items():
@@ -524,7 +526,7 @@ class _Checker:
                     self.add(self.at(CUR, name, line=line), "curve must start at strain 0, tension 0", (e[0], f[0]))
                 for col, v in (("strain", e), ("tension_frac", f)):
                     for k in np.flatnonzero(np.diff(v) <= 0):
-                        self.add(self.at(CUR, name, col, line + k + 1),
+                        self.add(self.at(CUR, name, col, int(g.index[k + 1]) + 2),
                                  f"must increase strictly along the curve (previous point {v[k]:g})", v[k + 1])
                 if f.max() < 1.0:
                     self.add(self.at(CUR, name, "tension_frac"), "curve must reach the MBL (tension_frac >= 1)", f.max())
@@ -828,8 +830,9 @@ def natural_frequency_bound(cfg: Mapping, tables: Mapping[tuple[str, ...], pd.Da
         return out
 
     def element(K, kk, u, r):
-        J = np.hstack([np.eye(3), -np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])])
-        K += J.T @ (kk * np.outer(u, u)) @ J
+        gv = np.array([u[0], u[1], u[2], r[1] * u[2] - r[2] * u[1], r[2] * u[0] - r[0] * u[2],
+                       r[0] * u[1] - r[1] * u[0]])  # Jᵀ u = (u, r × u)
+        K += kk * np.outer(gv, gv)
 
     fen, fcur = tables.get(("berth", "fenders_table")), tables.get(("berth", "fender_curves_table"))
     lines, lcur, mbl = (tables.get(("mooring", "lines_table")), tables.get(("mooring", "curves_table")),
@@ -860,20 +863,25 @@ def natural_frequency_bound(cfg: Mapping, tables: Mapping[tuple[str, ...], pd.Da
                                 np.array([float(bo["x_m"]), float(bo["y_m"]), float(bo["z_m"])])))
     best = 0.0
     for sea in (0.0, float(b["tidal_range_m"])):
+        # a fairlead's position in E does not depend on the CoG height: the lines'
+        # directions and rest lengths are fixed per sea level, their lever arms are not
+        taut = []
+        for p_s, p_b in line_el:
+            d = p_b - np.array([x_mid + p_s[0], y_g + p_s[1], sea - T + p_s[2]])
+            L_rest = float(np.linalg.norm(d))
+            if L_rest > 0:
+                u = d / L_rest
+                across = np.linalg.svd(np.eye(3) - np.outer(u, u))[0][:, :2].T
+                taut.append((p_s, u, across, k_frac * mbl_max * (1.0 + eps_b) / L_rest, mbl_max / L_rest))
         for z_g in np.linspace(sea - T, sea - T + D, 13):
             K = K0.copy()
             for kf, xf, zf in fen_el:
                 element(K, kf, np.array([0.0, 1.0, 0.0]), np.array([xf, 0.0, zf - z_g]))
-            for p_s, p_b in line_el:
+            for p_s, u, across, k_ax, k_geo in taut:
                 r = np.array([p_s[0], p_s[1], sea - T + p_s[2] - z_g])
-                d = p_b - (np.array([x_mid, y_g, z_g]) + r)
-                L_rest = float(np.linalg.norm(d))
-                if not L_rest > 0:
-                    continue
-                u = d / L_rest
-                element(K, k_frac * mbl_max * (1.0 + eps_b) / L_rest, u, r)
-                for w in np.linalg.svd(np.eye(3) - np.outer(u, u))[0][:, :2].T:
-                    element(K, mbl_max / L_rest, w, r)
+                element(K, k_ax, u, r)
+                for w in across:
+                    element(K, k_geo, w, r)
             best = max(best, float(scipy.linalg.eigh(K, M, eigvals_only=True)[-1]))
     return float(np.sqrt(best))
 
@@ -904,7 +912,10 @@ def cell_problems(df: pd.DataFrame, columns, blank_ok=frozenset(), where=None) -
         if col not in df.columns:
             continue
         raw = df[col]
-        num = pd.to_numeric(raw, errors="coerce").astype(float)
+        if pd.api.types.is_numeric_dtype(raw) and not pd.api.types.is_bool_dtype(raw):
+            num = raw.astype(float)
+        else:
+            num = pd.to_numeric(raw, errors="coerce").astype(float)
         for i in np.flatnonzero(~np.isfinite(num.to_numpy())):
             v = raw.iloc[i]
             blank = v is None or (isinstance(v, str) and not v.strip()) or (not isinstance(v, str) and pd.isna(v))
