@@ -135,11 +135,11 @@ def test_100hz_imu_record_resampled_to_model_step(tmp_path):
 # ------------------------------------------------------------------ channels and units
 def test_misnamed_channel_reported_with_the_close_name(campaign):
     """A column 'rol_deg' instead of 'roll_deg': error naming the file and 'roll_deg' and
-    suggesting 'rol_deg'; warning on 'rol_deg' suggesting 'roll_deg'."""
+    suggesting 'rol_deg'; note on 'rol_deg' suggesting 'roll_deg'."""
     _edit_csv(campaign / "motions/A1.csv", lambda d: d.rename(columns={"roll_deg": "rol_deg"}))
     probs = _check(campaign)
     _find(probs, "error", "motions/A1.csv", "roll_deg", "did you mean 'rol_deg'")
-    _find(probs, "warning", "motions/A1.csv", "rol_deg", "did you mean 'roll_deg'")
+    _find(probs, "note", "motions/A1.csv", "rol_deg", "did you mean 'roll_deg'")
     with pytest.raises(CampaignError, match="roll_deg"):
         _load(campaign)
 
@@ -164,11 +164,11 @@ def test_netcdf_units_attribute_mismatch(tmp_path):
     _find(_check(tmp_path / "c"), "error", "motions/A1.nc", "pitch_deg", "'rad'")
 
 
-def test_implausible_yaw_heading_warned(campaign):
-    """A yaw given as a heading (≈ 180°) is warned about in that column, first row named."""
+def test_implausible_yaw_heading_refused(campaign):
+    """A yaw given as a heading (≈ 180°) is an error in that column."""
     _edit_csv(campaign / "motions/A2.csv", lambda d: d.assign(yaw_deg=(d["yaw_deg"].astype(float) + 180).astype(str)))
-    p = _find(_check(campaign), "warning", "motions/A2.csv", "yaw_deg", "heading")
-    assert p.row == 1
+    p = _find(_check(campaign), "error", "motions/A2.csv", "yaw_deg", "heading")
+    assert p.check == "yaw_heading"
 
 
 # ------------------------------------------------------------------ gaps
@@ -186,7 +186,7 @@ def test_short_gap_interpolated_linearly(campaign):
     rows = list(range(100, 105))
     _blank(campaign / "motions/A1.csv", "heave_m", rows)
     camp = _load(campaign, max_gap_s=2.0)
-    p = _find(camp.problems, "warning", "motions/A1.csv", "heave_m", "interpolated")
+    p = _find(camp.problems, "note", "motions/A1.csv", "heave_m", "interpolated")
     assert p.row == 101 and "1 s" in p.message and "t = 20 s" in p.message
     h = _record().sel(channel="heave").values
     got = camp.records["A1"].sel(channel="heave").values
@@ -201,8 +201,8 @@ def test_gap_at_the_limit_interpolated_one_sample_more_split(campaign):
     _blank(campaign / "motions/A1.csv", "sway_m", list(range(500, 510)))
     _blank(campaign / "motions/A2.csv", "sway_m", list(range(500, 511)))
     camp = _load(campaign, max_gap_s=2.0)
-    _find(camp.problems, "warning", "motions/A1.csv", "sway_m", "interpolated")
-    _find(camp.problems, "warning", "motions/A2.csv", "sway_m", "split")
+    _find(camp.problems, "note", "motions/A1.csv", "sway_m", "interpolated")
+    _find(camp.problems, "note", "motions/A2.csv", "sway_m", "split")
     assert len(camp.segments["A1"]) == 1
     a2 = camp.records["A2"]
     assert len(camp.segments["A2"]) == 2
@@ -217,7 +217,7 @@ def test_missing_time_stamps_are_a_gap(campaign):
     like a NaN gap."""
     _edit_csv(campaign / "motions/A1.csv", lambda d: d.drop(index=range(200, 205)).reset_index(drop=True))
     camp = _load(campaign)
-    p = _find(camp.problems, "warning", "motions/A1.csv", "time_s", "missing")
+    p = _find(camp.problems, "note", "motions/A1.csv", "time_s", "missing")
     assert p.row == 201 and "t = 40 s" in p.message and "interpolated" in p.message
     assert [q.column for q in camp.problems] == ["time_s"]  # reported once, not per channel
     assert camp.records["A1"].sizes["time"] == 2000
@@ -341,8 +341,8 @@ def test_load_raises_listing_every_error(campaign):
         _load(campaign)
     msg = str(err.value)
     assert "motions/A1.csv, column acc_y_ms2" in msg and "1 error(s)" in msg
-    assert "heave_m" not in msg  # the interpolated gap is a warning, not an error
-    assert any(p.severity == "warning" for p in err.value.problems)
+    assert "heave_m" not in msg  # the interpolated gap is a note, not an error
+    assert any(p.severity == "note" and p.column == "heave_m" for p in err.value.problems)
 
 
 def test_cli_prints_problems_and_exit_status(campaign, capsys):
@@ -375,7 +375,7 @@ def test_round_trip_keeps_a_split_record(tmp_path, campaign, fmt):
     np.testing.assert_array_equal(np.isnan(a.values), np.isnan(b.values))
     np.testing.assert_allclose(a.values, b.values, atol=1e-12, equal_nan=True)
     assert len(again.segments["A1"]) == 2
-    _find(again.problems, "warning", f"motions/A1.{'csv' if fmt == 'csv' else 'nc'}", "roll_deg", "split")
+    _find(again.problems, "note", f"motions/A1.{'csv' if fmt == 'csv' else 'nc'}", "roll_deg", "split")
 
 
 def test_jittered_time_stamps_snapped_with_warning(campaign):

@@ -73,8 +73,10 @@ def test_synthetic_campaign_loads_clean_is_reproducible_and_carries_the_hidden_e
     s1 = synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c1")
     s2 = synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c2")
     assert sorted(s1["hours"]) == ["B1", "E1"] and s1["sampling_rate_hz"] == pytest.approx(10.0)
-    camp = load_campaign(tmp_path / "c1", cfg["simulation"]["dt_s"], min_duration_s=1500.0)
-    assert [p for p in camp.problems if p.severity == "error"] == []
+    camp = load_campaign(tmp_path / "c1", cfg["simulation"]["dt_s"], min_duration_s=1500.0,
+                         lpp_m=cfg["ship"]["lpp_m"])
+    # clean: no error and no warning of the plausibility checks (dead, gravity, scale, heading…)
+    assert [str(p) for p in camp.problems if p.severity != "note"] == []
     rec = camp.records["E1"]
     assert rec.sizes["channel"] == 9
     assert float(rec["time"][1] - rec["time"][0]) == pytest.approx(0.2)

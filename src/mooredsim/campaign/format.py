@@ -67,15 +67,24 @@ UNIT_ALIASES = {
     "m s-2": {"m s-2", "m/s2", "m/s^2", "m/s**2", "m s^-2", "m s**-2", "m.s-2", "ms-2", "m·s-2"},
 }
 #: plausibility bounds (absolute value, file units) beyond which a value is reported as
-#: suspect (a warning): heading given instead of yaw deviation, mm instead of m, g
-#: instead of m/s² show up here.
+#: suspect (a warning, check ``implausible_magnitude``): mm instead of m, g instead of
+#: m/s² show up here.  Surge, sway, heave and yaw have sharper, physics-based bounds in
+#: :mod:`mooredsim.campaign.plausibility` (check ``displacement_scale``, ``yaw_heading``).
 PLAUSIBLE_ABS = {"surge_m": 20.0, "sway_m": 20.0, "heave_m": 10.0, "roll_deg": 30.0,
                  "pitch_deg": 10.0, "yaw_deg": 30.0, "acc_x_ms2": 20.0, "acc_y_ms2": 20.0,
                  "acc_z_ms2": 20.0}
 #: file extensions recognised as motion files
 MOTION_EXTENSIONS = {".csv": "csv", ".nc": "netcdf", ".nc4": "netcdf", ".cdf": "netcdf"}
 
-SEVERITIES = ("error", "warning")
+#: ``error``: refused, never accepted; ``warning``: suspect data, makes ``check-campaign``
+#: (and the workflow's configuration check) fail unless accepted (manifest ``accept``
+#: with a reason, ``--accept-warnings``, config ``campaign.accept_warnings``); ``note``:
+#: a documented processing step the configuration asks for (a gap interpolated within
+#: ``max_gap_s``, an extra column ignored), printed, never blocking.
+SEVERITIES = ("error", "warning", "note")
+#: the checks whose findings are warnings, i.e. what a manifest ``accept`` entry may name
+WARNING_CHECKS = ("implausible_magnitude", "displacement_scale", "acc_offset", "flat_line", "clipping",
+                  "held_samples", "time_range", "time_jitter")
 
 
 @dataclass(frozen=True)
@@ -85,6 +94,9 @@ class Problem:
     ``file`` is relative to the campaign folder; ``row`` is the 1-based data row of a
     CSV file (the first line after the header is row 1) or the 1-based sample index of a
     netCDF variable; ``column`` is the column / variable / manifest key at fault.
+    ``check`` names the check that found it (for a warning one of
+    :data:`WARNING_CHECKS`, the name a manifest ``accept`` entry uses); ``accepted`` is
+    the reason of the acceptance of a warning, None when not accepted.
     """
 
     severity: str
@@ -92,10 +104,19 @@ class Problem:
     row: int | None
     column: str | None
     message: str
+    check: str | None = None
+    accepted: str | None = None
 
     def __post_init__(self):
         if self.severity not in SEVERITIES:
             raise ValueError(f"Problem severity must be one of {SEVERITIES}, got {self.severity!r}")
+        if self.accepted is not None and self.severity != "warning":
+            raise ValueError(f"only a warning can be accepted, not a {self.severity}")
+
+    @property
+    def blocking(self) -> bool:
+        """True for an error and for a warning that has not been accepted."""
+        return self.severity == "error" or (self.severity == "warning" and self.accepted is None)
 
     def __str__(self) -> str:
         where = self.file
@@ -103,7 +124,10 @@ class Problem:
             where += f", row {self.row}"
         if self.column is not None:
             where += f", column {self.column}"
-        return f"{self.severity}: {where}: {self.message}"
+        sev = self.severity if self.check is None else f"{self.severity} [{self.check}]"
+        if self.accepted is not None:
+            sev += f" (accepted: {self.accepted})"
+        return f"{sev}: {where}: {self.message}"
 
 
 class CampaignError(Exception):

@@ -27,6 +27,8 @@ Processing of a motion file, in order:
 
 from __future__ import annotations
 
+import dataclasses
+import fnmatch
 import math
 import os
 import zoneinfo
@@ -48,6 +50,7 @@ from mooredsim.campaign.format import (
     MOTION_FILE_COLUMN,
     PLAUSIBLE_ABS,
     TIME_COLUMN,
+    WARNING_CHECKS,
     Campaign,
     CampaignError,
     Problem,
@@ -57,6 +60,14 @@ from mooredsim.campaign.format import (
     rational_ratio,
     resample_uniform,
     suggest,
+)
+from mooredsim.campaign.plausibility import (
+    EPOCH_FORMAT,
+    EPOCH_MIN_S,
+    HELD_FRACTION,
+    channel_findings,
+    held_fraction,
+    parse_start_time,
 )
 from mooredsim.conventions import CHANNEL_NAMES, CHANNELS
 
@@ -73,8 +84,8 @@ _LIST_MAX = 5
 
 
 class _Problems(list):
-    def add(self, severity, file, row, column, message):
-        self.append(Problem(severity, str(file), None if row is None else int(row), column, message))
+    def add(self, severity, file, row, column, message, check=None):
+        self.append(Problem(severity, str(file), None if row is None else int(row), column, message, check))
 
     def has_error(self, file=None) -> bool:
         return any(p.severity == "error" and (file is None or p.file == file) for p in self)
@@ -116,6 +127,15 @@ def _read_manifest(folder: Path, probs: _Problems) -> dict | None:
             zoneinfo.ZoneInfo(tz)
         except (zoneinfo.ZoneInfoNotFoundError, ValueError):
             probs.add("error", MANIFEST_NAME, None, "time_zone", f"unknown IANA time zone {tz!r} (e.g. 'UTC', 'Atlantic/Canary')")
+    fmt = manifest.get("start_time_format")
+    if isinstance(fmt, str) and fmt != EPOCH_FORMAT:
+        lacking = [what for what, codes in (("year", ("%Y", "%y")), ("month", ("%m", "%b", "%B")),
+                                            ("day", ("%d",)), ("hour", ("%H", "%I")))
+                   if not any(c in fmt for c in codes)]
+        if lacking:
+            probs.add("error", MANIFEST_NAME, None, "start_time_format",
+                      f"{fmt!r} gives no {', '.join(lacking)}: a strptime format with year, month, day and hour "
+                      f"(e.g. '%d/%m/%Y %H:%M') or {EPOCH_FORMAT!r}")
     channels = manifest.get("channels")
     if isinstance(channels, list):
         seen = set()
@@ -152,7 +172,7 @@ def _manifest_tz(manifest):
 
 
 # --------------------------------------------------------------------------- forcing
-def _read_forcing(folder: Path, name: str, tz, probs: _Problems) -> pd.DataFrame | None:
+def _read_forcing(folder: Path, name: str, tz, probs: _Problems, time_format: str | None = None) -> pd.DataFrame | None:
     path = folder / name
     if not path.is_file():
         probs.add("error", name, None, None, "missing: the hourly forcing table is required")
@@ -169,8 +189,8 @@ def _read_forcing(folder: Path, name: str, tz, probs: _Problems) -> pd.DataFrame
         if c not in cols:
             probs.add("error", name, None, c, f"column {c!r} is missing{suggest(c, extra)}")
     for c in extra:
-        probs.add("warning", name, None, c, f"column {c!r} is not part of the format, kept as text"
-                  f"{suggest(c, [x for x in FORCING_COLUMNS if x not in cols])}")
+        probs.add("note", name, None, c, f"column {c!r} is not part of the format, kept as text"
+                  f"{suggest(c, [x for x in FORCING_COLUMNS if x not in cols])}", "extra_column")
     if len(set(cols)) != len(cols):
         probs.add("error", name, None, None, f"duplicated column names: {sorted({c for c in cols if cols.count(c) > 1})}")
         return None
@@ -207,17 +227,17 @@ def _read_forcing(folder: Path, name: str, tz, probs: _Problems) -> pd.DataFrame
                 if v == "":
                     stamps.append(pd.NaT)
                     continue
-                try:
-                    ts = pd.Timestamp(v)
-                except (ValueError, TypeError):
-                    probs.add("error", name, r + 1, c, f"{v!r} is not an ISO 8601 date-time (e.g. 2020-02-03T19:00:00)")
-                    stamps.append(pd.NaT)
-                    continue
-                if ts is pd.NaT:
-                    stamps.append(pd.NaT)
-                    continue
-                stamps.append(ts.tz_localize(tz) if ts.tzinfo is None else ts.tz_convert(tz))
+                ts, why = parse_start_time(v, tz, time_format)
+                if ts is None:
+                    probs.add("error", name, r + 1, c, why, "time_format")
+                stamps.append(pd.NaT if ts is None else ts)
             out[c] = pd.Series(pd.to_datetime(stamps, utc=True), index=raw.index).dt.tz_convert(tz)
+            st = out[c]
+            dup = st.duplicated(keep=False) & st.notna()
+            for v in sorted(set(st[dup])):
+                rows = np.flatnonzero((st == v).to_numpy()) + 1
+                probs.add("error", name, int(rows[1]), c, f"start time {v.isoformat()} appears in rows {_rows(rows)}: "
+                          f"one ship cannot record two hours at once", "duplicate_start_time")
         else:
             out[c] = vals
         if spec.get("required"):
@@ -308,8 +328,9 @@ def _read_motion_table(path: Path, rel: str, manifest_units: dict, probs: _Probl
         if c not in names:
             probs.add("error", rel, None, c, f"channel {c!r} is missing{suggest(c, extra)}")
     for c in extra:
-        probs.add("warning", rel, None, c, f"column {c!r} is not a channel of the format and is ignored"
-                  f"{suggest(c, [x for x in MOTION_COLUMNS if x not in names])}")
+        close = suggest(c, [x for x in MOTION_COLUMNS if x not in names])
+        probs.add("note", rel, None, c,
+                  f"column {c!r} is not a channel of the format and is ignored{close}", "extra_column")
     for c, u in units.items():
         if c in table and canonical_unit(u) != FILE_UNITS[c] and kind == "netcdf":
             probs.add("error", rel, None, c, f"given in {u!r}; the format requires {FILE_UNITS[c]!r}"
@@ -331,8 +352,14 @@ def _nan_runs(mask: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
 
-def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_duration_s, probs: _Problems):
-    """Validate time and gaps, interpolate / split, resample; (record, segments) or None."""
+def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_duration_s, probs: _Problems,
+                    *, start_epoch_s=None, time_reference="hour_start", lpp_m=None, hm0_m=None,
+                    gravity_compensated=None, resample=True):
+    """Validate time, gaps and plausibility, interpolate / split, resample; (record, segments) or None.
+
+    ``start_epoch_s``: the hour's start_time as Unix time (s), used when the manifest
+    declares ``time_s_reference: unix_epoch``.  With ``resample=False`` every check runs
+    but no record is built (returns None)."""
     t = table[TIME_COLUMN]
     n = t.size
     if n < 2:
@@ -341,6 +368,19 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     bad_t = np.flatnonzero(~np.isfinite(t))
     if bad_t.size:
         probs.add("error", rel, bad_t[0] + 1, TIME_COLUMN, f"missing or non-finite time stamps in rows {_rows(bad_t + 1)}")
+        return None
+    if time_reference == "unix_epoch":
+        if start_epoch_s is None:
+            probs.add("error", rel, None, TIME_COLUMN, "time_s_reference: unix_epoch needs the hour's start_time, "
+                      "which is missing or invalid", "epoch_time")
+            return None
+        t = t - float(start_epoch_s)
+    elif t[0] >= EPOCH_MIN_S:
+        when = pd.Timestamp(float(t[0]) / (1e3 if t[0] > 4.1e9 else 1.0), unit="s", tz="UTC").isoformat()
+        probs.add("error", rel, 1, TIME_COLUMN,
+                  f"time_s starts at {t[0]:.10g}: Unix epoch time stamps ({when})? time_s counts seconds from the "
+                  f"hour's start_time; subtract it, or declare time_s_reference: unix_epoch in manifest.yaml",
+                  "epoch_time")
         return None
     dtv = np.diff(t)
     back = np.flatnonzero(dtv < 0)
@@ -370,7 +410,8 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     t0 = float(t[0])
     if t0 < -1.0 or t[-1] > 3600.0 + 120.0:
         probs.add("warning", rel, None, TIME_COLUMN,
-                  f"time_s runs from {t0:g} to {t[-1]:g} s; it should count seconds from the hour's start_time")
+                  f"time_s runs from {t0:g} to {t[-1]:g} s; it should count seconds from the hour's start_time",
+                  "time_range")
     k = np.rint((t - t0) * fs).astype(np.int64)
     jitter = np.abs(t - t0 - k / fs)
     if np.any(np.diff(k) == 0):
@@ -380,7 +421,8 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     if jitter.max() > 0.1 / fs:
         r = int(np.argmax(jitter)) + 1
         probs.add("warning", rel, r, TIME_COLUMN,
-                  f"time stamps deviate from the uniform {fs:g}-Hz grid by up to {jitter.max():.3g} s; snapped to the grid")
+                  f"time stamps deviate from the uniform {fs:g}-Hz grid by up to {jitter.max():.3g} s; snapped to the grid",
+                  "time_jitter")
     n_grid = int(k[-1]) + 1
     row_of = np.full(n_grid, -1, dtype=np.int64)
     row_of[k] = np.arange(n)
@@ -388,9 +430,15 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     for a, b in _nan_runs(missing_t):
         how = ("interpolated linearly" if (b - a) / fs <= max_gap_s + 1e-9
                else f"longer than max_gap_s = {max_gap_s:g} s: record split into segments")
-        probs.add("warning", rel, int(row_of[a - 1]) + 2, TIME_COLUMN,
+        probs.add("note", rel, int(row_of[a - 1]) + 2, TIME_COLUMN,
                   f"time stamps missing from t = {t0 + a / fs:g} s for {(b - a) / fs:g} s ({b - a} samples), "
-                  f"a gap in every channel: {how}")
+                  f"a gap in every channel: {how}", "gap")
+    held = held_fraction(table, CHANNELS)
+    if held > HELD_FRACTION:
+        probs.add("warning", rel, None, None,
+                  f"in {held:.0%} of the rows every channel repeats the previous row: the data hold about "
+                  f"{fs * (1 - held):.2g} Hz of information written at {fs:g} Hz (manifest sampling_rate_hz)",
+                  "held_samples")
     long_mask = np.zeros(n_grid, dtype=bool)
     data = {}
     for c in CHANNELS:
@@ -399,13 +447,18 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
         x = np.full(n_grid, np.nan)
         x[k] = table[c]
         lim = PLAUSIBLE_ABS[c]
+        findings = channel_findings(c, table[c], fs, lpp_m=lpp_m, hm0_m=hm0_m,
+                                    gravity_compensated=gravity_compensated)
+        for severity, check, row, msg in findings:
+            probs.add(severity, rel, row, c, msg, check)
+        sharper = {f[1] for f in findings} & {"displacement_scale", "yaw_heading", "gravity_in_acc", "dead_channel"}
         big = np.flatnonzero(np.abs(table[c]) > lim)
-        if big.size:
+        if big.size and not sharper:
             probs.add("warning", rel, big[0] + 1, c, f"|value| above the plausible {lim:g} {FILE_UNITS[c]} in rows "
-                      f"{_rows(big + 1)}: check the units (and that yaw is a deviation, not a heading)")
+                      f"{_rows(big + 1)}: check the units", "implausible_magnitude")
         nanmask = ~np.isfinite(x)
         if nanmask.all():
-            probs.add("error", rel, None, c, "channel holds no value")
+            probs.add("error", rel, None, c, "channel holds no value", "empty_channel")
             continue
         good = np.flatnonzero(~nanmask)
         for a, b in _nan_runs(nanmask):
@@ -413,7 +466,8 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
             row = int(row_of[a]) + 1 if row_of[a] >= 0 else int(row_of[a - 1]) + 2
             where = f"gap of {b - a} sample(s) ({length_s:g} s) from t = {t0 + a / fs:g} s"
             # a gap made only of missing time stamps is reported once, on time_s
-            add = (lambda msg: None) if missing_t[a:b].all() else (lambda msg: probs.add("warning", rel, row, c, msg))
+            add = ((lambda msg: None) if missing_t[a:b].all()
+                   else (lambda msg: probs.add("note", rel, row, c, msg, "gap")))
             if a == 0 or b == n_grid:
                 add(f"{where} at the {'start' if a == 0 else 'end'} of the record: trimmed")
                 long_mask[a:b] = True
@@ -425,7 +479,7 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
                 add(f"{where} longer than max_gap_s = {max_gap_s:g} s: record split into segments")
                 long_mask[a:b] = True
         data[c] = x
-    if len(data) < len(CHANNELS):
+    if len(data) < len(CHANNELS) or probs.has_error(rel):
         return None
     # segments on the native grid, starts snapped to the model grid
     n_out = int(k[-1] * up // down) + 1
@@ -435,21 +489,25 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
     for a, b in _nan_runs(~long_mask):
         a2 = int(math.ceil(a / down) * down)
         if (b - a2) / fs < MIN_SEGMENT_S:
-            probs.add("warning", rel, int(row_of[a]) + 1 if row_of[a] >= 0 else None, None,
+            probs.add("note", rel, int(row_of[a]) + 1 if row_of[a] >= 0 else None, None,
                       f"gap-free piece from t = {t0 + a / fs:g} s of {(b - a) / fs:g} s is shorter than "
-                      f"{MIN_SEGMENT_S:g} s and is dropped")
+                      f"{MIN_SEGMENT_S:g} s and is dropped", "gap")
             continue
-        stack = np.vstack([data[c][a2:b] for c in CHANNELS])
-        y = resample_uniform(stack, fs, 1.0 / dt_s, axis=1)
         j0 = a2 * up // down
-        m = min(y.shape[1], (b - 1 - a2) * up // down + 1, n_out - j0)
-        out[:, j0:j0 + m] = y[:, :m]
+        m = min((b - 1 - a2) * up // down + 1, n_out - j0)
+        if resample:
+            stack = np.vstack([data[c][a2:b] for c in CHANNELS])
+            y = resample_uniform(stack, fs, 1.0 / dt_s, axis=1)
+            m = min(y.shape[1], m)
+            out[:, j0:j0 + m] = y[:, :m]
         seg_id[j0:j0 + m] = len(pieces)
         pieces.append((j0, j0 + m))
     valid_s = sum(b - a for a, b in pieces) * dt_s
     if valid_s < min_duration_s:
         probs.add("error", rel, None, None, f"record holds {valid_s:g} s of gap-free data, less than "
-                  f"min_duration_s = {min_duration_s:g} s")
+                  f"min_duration_s = {min_duration_s:g} s", "short_record")
+        return None
+    if not resample:
         return None
     time = t0 + np.arange(n_out) * dt_s
     table_out = {CHANNELS[i]: out[i] for i in range(len(CHANNELS))}
@@ -476,7 +534,8 @@ def _motion_files_on_disk(folder: Path, forcing_name: str) -> set[str]:
 
 
 def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
-                  min_duration_s: float = DEFAULT_MIN_DURATION_S) -> Campaign:
+                  min_duration_s: float = DEFAULT_MIN_DURATION_S, lpp_m: float | None = None,
+                  resample: bool = True) -> Campaign:
     """Read and check a campaign folder; every problem (errors included) in ``problems``.
 
     Parameters
@@ -485,9 +544,14 @@ def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
     dt_s : model time step, s (config ``simulation.dt_s``); records are resampled to it.
     max_gap_s : interior gaps up to this length (s) are interpolated, longer ones split.
     min_duration_s : a record with less gap-free data (s) is an error.
+    lpp_m : ship length between perpendiculars, m (config ``ship.lpp_m``), for the
+        line-break bound on surge and sway; the manifest's ``ship.lpp_m`` takes precedence.
+    resample : False to run every check without building the records (``records`` and
+        ``segments`` empty): the configuration check at workflow start.
 
-    Records of files with errors are left out.  Never raises for bad content; raises
-    ValueError for bad arguments.
+    Warnings matched by an entry of the manifest ``accept`` list carry its reason in
+    ``Problem.accepted``.  Records of files with errors are left out.  Never raises for
+    bad content; raises ValueError for bad arguments.
     """
     if not (dt_s > 0):
         raise ValueError(f"dt_s must be positive, got {dt_s}")
@@ -503,9 +567,16 @@ def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
     manifest = _read_manifest(folder, probs)
     tz = _manifest_tz(manifest)
     forcing_name = str((manifest or {}).get("forcing_file", FORCING_NAME))
-    forcing = _read_forcing(folder, forcing_name, tz, probs)
+    time_format = (manifest or {}).get("start_time_format")
+    forcing = _read_forcing(folder, forcing_name, tz, probs, time_format if isinstance(time_format, str) else None)
     manifest_units = {}
     fs_nominal = None
+    ship = (manifest or {}).get("ship") or {}
+    if isinstance(ship, dict) and isinstance(ship.get("lpp_m"), (int, float)) and ship["lpp_m"] > 0:
+        lpp_m = float(ship["lpp_m"])
+    sensor = (manifest or {}).get("sensor") or {}
+    gravity_compensated = sensor.get("gravity_compensated") if isinstance(sensor, dict) else None
+    time_reference = (manifest or {}).get("time_s_reference", "hour_start")
     if manifest:
         for ch in manifest.get("channels") or []:
             if isinstance(ch, dict) and "column" in ch:
@@ -518,6 +589,7 @@ def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
     referenced = set()
     if forcing is not None and MOTION_FILE_COLUMN in forcing and "hour_id" in forcing:
         for r, (hid, mf) in enumerate(zip(forcing["hour_id"], forcing[MOTION_FILE_COLUMN])):
+            frow = forcing.iloc[r]
             if mf == "":
                 probs.add("error", forcing_name, r + 1, MOTION_FILE_COLUMN, f"hour {hid!r} has no motion file")
                 continue
@@ -531,7 +603,10 @@ def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
             table = _read_motion_table(path, rel, manifest_units, probs)
             if table is None:
                 continue
-            res = _process_motion(table, rel, hid, fs_nominal, dt_s, max_gap_s, min_duration_s, probs)
+            res = _process_motion(table, rel, hid, fs_nominal, dt_s, max_gap_s, min_duration_s, probs,
+                                  start_epoch_s=_epoch_s(frow.get("start_time")), time_reference=time_reference,
+                                  lpp_m=lpp_m, hm0_m=_total_hm0(frow), gravity_compensated=gravity_compensated,
+                                  resample=resample)
             if res is not None:
                 records[hid], segments[hid] = res
     for rel in sorted(on_disk - referenced):
@@ -539,11 +614,55 @@ def scan_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
                   f"{MOTION_FILE_COLUMN}")
     if forcing is None:
         forcing = pd.DataFrame(columns=list(FORCING_COLUMNS))
-    return Campaign(str(folder), manifest or {}, forcing, records, segments, list(probs))
+    problems = _apply_acceptances(list(probs), (manifest or {}).get("accept"))
+    return Campaign(str(folder), manifest or {}, forcing, records, segments, problems)
+
+
+def _epoch_s(ts) -> float | None:
+    if ts is None or pd.isna(ts):
+        return None
+    return float(pd.Timestamp(ts).timestamp())
+
+
+def _total_hm0(row) -> float | None:
+    """Total significant wave height of a forcing row, m (root sum of squares of the partitions)."""
+    vals = [row.get(f"hm0_{p}_m") for p in (1, 2, 3)]
+    vals = [float(v) for v in vals if v is not None and np.isfinite(v)]
+    if not vals:
+        return None
+    return float(np.sqrt(np.sum(np.square(vals))))
+
+
+def _apply_acceptances(problems: list[Problem], entries) -> list[Problem]:
+    """Mark the warnings matched by the manifest ``accept`` entries as accepted (with the
+    entry's reason); an entry that matches no warning is a note (a stale acceptance)."""
+    if not isinstance(entries, list) or not entries:
+        return problems
+    used = [False] * len(entries)
+    out = []
+    for p in problems:
+        if p.severity == "warning":
+            for i, e in enumerate(entries):
+                if not isinstance(e, dict) or e.get("check") != p.check or not e.get("reason"):
+                    continue
+                if "file" in e and not fnmatch.fnmatchcase(p.file, str(e["file"])):
+                    continue
+                if "column" in e and p.column != str(e["column"]):
+                    continue
+                p = dataclasses.replace(p, accepted=str(e["reason"]))
+                used[i] = True
+                break
+        out.append(p)
+    for i, e in enumerate(entries):
+        if not used[i] and isinstance(e, dict) and e.get("check") in WARNING_CHECKS:
+            out.append(Problem("note", MANIFEST_NAME, None, f"accept[{i}]",
+                               f"accepts {e.get('check')!r} but no such warning was found: remove the entry",
+                               "stale_acceptance"))
+    return out
 
 
 def load_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
-                  min_duration_s: float = DEFAULT_MIN_DURATION_S) -> Campaign:
+                  min_duration_s: float = DEFAULT_MIN_DURATION_S, lpp_m: float | None = None) -> Campaign:
     """Load a campaign folder; raise :class:`CampaignError` listing every error if any.
 
     Returns a :class:`~mooredsim.campaign.format.Campaign` whose ``records`` map each
@@ -552,7 +671,7 @@ def load_campaign(folder, dt_s: float, *, max_gap_s: float = DEFAULT_MAX_GAP_S,
     hour's ``start_time``), and whose ``problems`` hold the warnings.  Arguments as in
     :func:`scan_campaign`.
     """
-    camp = scan_campaign(folder, dt_s, max_gap_s=max_gap_s, min_duration_s=min_duration_s)
+    camp = scan_campaign(folder, dt_s, max_gap_s=max_gap_s, min_duration_s=min_duration_s, lpp_m=lpp_m)
     if any(p.severity == "error" for p in camp.problems):
         raise CampaignError(camp.problems)
     return camp

@@ -15,6 +15,10 @@ properties:
     properties:
       name: {type: string, minLength: 1}
       imo: {type: [string, integer]}
+      lpp_m:
+        description: length between perpendiculars, m; sharpens the surge/sway plausibility bound (0.1 Lpp)
+        type: number
+        exclusiveMinimum: 0
   berth:
     type: object
     required: [name]
@@ -72,3 +76,32 @@ properties:
   forcing_file:
     description: name of the hourly forcing table, default forcing.csv
     type: string
+  start_time_format:
+    description: >-
+      format of forcing.csv start_time when it is not ISO 8601: a strptime format every
+      cell must match exactly (e.g. '%d/%m/%Y %H:%M' for 04/02/2020 17:00 = 4 February),
+      or unix_epoch_s (seconds since 1970-01-01 UTC)
+    type: string
+    minLength: 1
+  time_s_reference:
+    description: >-
+      what time_s of the motion files counts from: hour_start (default, seconds from the
+      hour's start_time) or unix_epoch (Unix time in s; the hour's start_time is subtracted)
+    enum: [hour_start, unix_epoch]
+  accept:
+    description: >-
+      warnings accepted for use, each with the reason; a warning not matched here makes
+      check-campaign and the workflow's configuration check fail
+    type: array
+    items:
+      type: object
+      required: [check, reason]
+      additionalProperties: false
+      properties:
+        check:
+          description: the check named in the warning
+          enum: [implausible_magnitude, displacement_scale, acc_offset, flat_line, clipping, held_samples,
+                 time_range, time_jitter]
+        file: {type: string, minLength: 1, description: "motion file (glob pattern, e.g. motions/E*.csv); default all"}
+        column: {type: string, minLength: 1, description: "channel; default all"}
+        reason: {type: string, minLength: 1, description: why the data are right as they are}
