@@ -339,6 +339,12 @@ properties:
       protocol: {enum: [full, paper], default: full}
       max_gap_s: {type: number, exclusiveMinimum: 0, default: 2.0}
       min_duration_s: {type: number, exclusiveMinimum: 0, default: 3000.0}
+      accept_warnings:
+        description: >-
+          true to run on a measured campaign whose warnings are not accepted one by one in its
+          manifest (errors always stop the run)
+        type: boolean
+        default: false
       check_hours:
         description: hours on which the campaign stage measures how much the hidden effects lower the skill
         anyOf: [{type: "null"}, {type: array, items: {type: string}}]

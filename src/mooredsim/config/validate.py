@@ -464,9 +464,25 @@ class _Checker:
                          "must be >= 0 and sum to <= 100", st["prob_occurrence_pct"].tolist())
 
     def campaign(self):
-        src = self.cfg["campaign"]["source"]
-        if src != "synthetic" and not os.path.isdir(src):
+        camp = self.cfg["campaign"]
+        src = camp["source"]
+        if src == "synthetic":
+            return
+        if not os.path.isdir(src):
             self.add("campaign.source", "neither 'synthetic' nor an existing folder", src)
+            return
+        # a measured campaign is checked here, before any job reads it: every check of
+        # the loader except the resampling (mooredsim check-campaign)
+        from mooredsim.campaign.check import blocking_problems, check_campaign
+
+        problems = check_campaign(src, float(self.cfg["simulation"]["dt_s"]), max_gap_s=float(camp["max_gap_s"]),
+                                  min_duration_s=float(camp["min_duration_s"]),
+                                  lpp_m=float(self.cfg["ship"]["lpp_m"]), resample=False)
+        for p in blocking_problems(problems, accept_warnings=bool(camp.get("accept_warnings", False))):
+            hint = ("" if p.severity == "error" else
+                    " — accept it in the campaign manifest's 'accept' list with a reason, or set "
+                    "campaign.accept_warnings: true")
+            self.add(f"campaign.source ({src})", f"{p}{hint}", show_value=False)
 
 
 def hour_problems(df: pd.DataFrame, where: str, add, *, plans=None, events=None, id_col="hour_id") -> None:
@@ -478,6 +494,8 @@ def hour_problems(df: pd.DataFrame, where: str, add, *, plans=None, events=None,
     wind speed, unknown plan or event, an event/plan pair that contradicts
     ``events``, a start time that is not ISO 8601.
     """
+    from mooredsim.campaign.plausibility import parse_start_time  # strict ISO 8601 (lazy: campaign package)
+
     for _, r in df.iterrows():
         rid = r[id_col]
         w = f"{where}[{rid}]"
@@ -524,10 +542,9 @@ def hour_problems(df: pd.DataFrame, where: str, add, *, plans=None, events=None,
                     add(f"{w}.event", f"unknown event (events: {sorted(events)})", r["event"])
                 elif r["plan"] != events[r["event"]]["plan"]:
                     add(f"{w}.plan", f"event {r['event']} uses plan {events[r['event']]['plan']!r}", r["plan"])
-            try:
-                pd.Timestamp(r["start_time"])
-            except (ValueError, TypeError):
-                add(f"{w}.start_time", "not an ISO 8601 time", r["start_time"])
+            _, why = parse_start_time(r["start_time"], "UTC", declare_in=None)  # strict ISO 8601: no day-first dates
+            if why is not None:
+                add(f"{w}.start_time", why, r["start_time"])
 
 
 def validate_config(config: Mapping, base_dir) -> dict:
