@@ -66,6 +66,7 @@ from mooredsim.campaign.plausibility import (
     EPOCH_MIN_S,
     HELD_FRACTION,
     channel_findings,
+    gravity_leakage_means,
     held_fraction,
     parse_start_time,
 )
@@ -441,6 +442,7 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
                   "held_samples")
     long_mask = np.zeros(n_grid, dtype=bool)
     data = {}
+    leakage = gravity_leakage_means(table, gravity_compensated)
     for c in CHANNELS:
         if c not in table:  # reported by _read_motion_table; check the other channels
             continue
@@ -448,7 +450,7 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
         x[k] = table[c]
         lim = PLAUSIBLE_ABS[c]
         findings = channel_findings(c, table[c], fs, lpp_m=lpp_m, hm0_m=hm0_m,
-                                    gravity_compensated=gravity_compensated)
+                                    gravity_compensated=gravity_compensated, expected_mean=leakage.get(c, 0.0))
         for severity, check, row, msg in findings:
             probs.add(severity, rel, row, c, msg, check)
         sharper = {f[1] for f in findings} & {"displacement_scale", "yaw_heading", "gravity_in_acc", "dead_channel"}

@@ -22,7 +22,10 @@ not tuned to a data set (``docs/measurements.md``, "Plausibility checks"):
   at 1°.  An accelerometer channel whose mean is above ``GRAVITY_FRACTION`` = 0.5 g still
   holds gravity (or has its axes swapped): ``gravity_in_acc``, an error.  A mean between
   ``ACC_OFFSET_MS2`` = 0.1 m s-2 (10 mg, well above the bias of a marine IMU) and 0.5 g
-  is an ``acc_offset`` warning (an uncorrected bias, gravity in units of g …).
+  is an ``acc_offset`` warning (an uncorrected bias, gravity in units of g …).  For an IMU
+  that is not gravity-compensated the offset is measured from the leakage of the record's
+  mean roll and pitch, ``g (−sin θ, sin φ cos θ, cos φ cos θ − 1)`` (a static heel of 2°
+  reads 0.34 m s-2 in acc_y).
 - **A dead channel** (every finite value the same, all-zero included) is an error
   (``dead_channel``): a moored ship always moves and an IMU always has noise.
 - **Flat lines.**  A signal of a moored ship has no energy at periods above about 300 s
@@ -150,13 +153,17 @@ def _equal_runs(x: np.ndarray) -> list[tuple[int, int]]:
 
 
 def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | None = None,
-                     hm0_m: float | None = None, gravity_compensated: bool | None = None) -> list[tuple]:
+                     hm0_m: float | None = None, gravity_compensated: bool | None = None,
+                     expected_mean: float = 0.0) -> list[tuple]:
     """Plausibility findings of one channel ``column`` (file units, e.g. ``yaw_deg``).
 
     ``x`` holds the file's values in file order (NaN for missing cells), ``fs`` the
     sampling rate (Hz).  Returns ``(severity, check, row, message)`` tuples; ``row`` is
     1-based (None for the channel as a whole).  ``lpp_m`` (ship) and ``hm0_m`` (the hour's
     total significant wave height) sharpen the displacement bounds when given.
+    ``expected_mean`` (m s-2, accelerometer channels) is the mean that gravity leaks in
+    through the record's mean roll and pitch when the IMU is not gravity-compensated
+    (:func:`gravity_leakage_means`); the offset check measures from it.
     """
     out: list[tuple] = []
     good = np.isfinite(x)
@@ -178,10 +185,13 @@ def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | No
                         f"mean {mean:.4g} m s-2 is {abs(mean) / g:.2f} g: gravity is still in this acceleration "
                         f"({said}the format requires the specific force with gravity removed at rest, whose mean "
                         f"over a record is below 1e-3 m s-2)"))
-        elif abs(mean) > ACC_OFFSET_MS2:
+        elif abs(mean - expected_mean) > ACC_OFFSET_MS2:
+            leak = (f" (after the {expected_mean:.3g} m s-2 that gravity leaks in through the mean roll and pitch "
+                    f"of an IMU that is not gravity-compensated)" if expected_mean else "")
             out.append(("warning", "acc_offset", None,
-                        f"mean {mean:.4g} m s-2 is above {ACC_OFFSET_MS2:g} m s-2 (10 mg): an uncorrected bias, "
-                        f"or gravity in units of g? A kinematic acceleration averages below 1e-3 m s-2"))
+                        f"mean {mean:.4g} m s-2 is off by more than {ACC_OFFSET_MS2:g} m s-2 (10 mg){leak}: an "
+                        f"uncorrected bias, or gravity in units of g? A kinematic acceleration averages below "
+                        f"1e-3 m s-2"))
     if column == "yaw_deg":
         if abs(mean) > YAW_MAX_DEG or np.ptp(xv) > 180.0:
             out.append(("error", "yaw_heading", None,
@@ -230,6 +240,26 @@ def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | No
                         f"the {word} {ext:g} is held in {len(runs)} separate flat-topped runs ({n_at} samples): "
                         f"the sensor or its logger saturates"))
     return out
+
+
+def gravity_leakage_means(table: dict[str, np.ndarray], gravity_compensated: bool | None) -> dict[str, float]:
+    """Mean accelerometer readings (m s-2) that gravity leaks in through roll φ and pitch θ
+    of an IMU that is not gravity-compensated: ``g (−sin θ, sin φ cos θ, cos φ cos θ − 1)``
+    averaged over the record (``docs/measurements.md``, the sensor model); zero when the
+    manifest says ``gravity_compensated: true`` or the angles are unusable."""
+    zero = {"acc_x_ms2": 0.0, "acc_y_ms2": 0.0, "acc_z_ms2": 0.0}
+    if gravity_compensated is True or "roll_deg" not in table or "pitch_deg" not in table:
+        return zero
+    phi = np.radians(np.asarray(table["roll_deg"], dtype=float))
+    th = np.radians(np.asarray(table["pitch_deg"], dtype=float))
+    ok = np.isfinite(phi) & np.isfinite(th) & (np.abs(phi) < np.pi / 2) & (np.abs(th) < np.pi / 2)
+    if not ok.any():
+        return zero
+    phi, th = phi[ok], th[ok]
+    g = G_STANDARD
+    return {"acc_x_ms2": float(-g * np.mean(np.sin(th))),
+            "acc_y_ms2": float(g * np.mean(np.sin(phi) * np.cos(th))),
+            "acc_z_ms2": float(g * np.mean(np.cos(phi) * np.cos(th) - 1.0))}
 
 
 def held_fraction(table: dict[str, np.ndarray], columns) -> float:
