@@ -69,3 +69,33 @@ def coarse_db(study_cfg):
         with atomic_path(path) as tmp:
             save_database(db, tmp)
     return load_database(path)
+
+
+def write_valid_campaign(folder, hour_ids=("E1",)) -> Path:
+    """A small valid measured campaign: one-hour records at 2 Hz (sines plus noise) for
+    ``hour_ids``, passing every check of ``mooredsim check-campaign``.  For tests whose
+    configuration names a measured campaign (checked with the configuration) before the
+    real one is made."""
+    import numpy as np
+    import pandas as pd
+
+    from mooredsim.campaign import make_record, write_campaign
+    from mooredsim.conventions import HOUR_COLUMNS
+
+    t = np.arange(0.0, 3600.0, 0.5)
+    rng = np.random.default_rng(3)
+    sig = [(0.2, 60.0), (0.3, 80.0), (0.1, 8.0), (0.01, 9.0), (0.003, 7.0), (0.005, 70.0),
+           (0.05, 8.0), (0.06, 9.0), (0.04, 7.0)]
+    recs, rows = {}, []
+    for i, h in enumerate(hour_ids):
+        recs[h] = make_record(np.vstack([a * np.sin(2 * np.pi * t / p + k) + 1e-3 * a * rng.standard_normal(t.size)
+                                         for k, (a, p) in enumerate(sig)]), t)
+        row = {c: np.nan for c in HOUR_COLUMNS}
+        row.update(hour_id=h, event=h[0], hour_index=i, start_time=f"2020-02-04T{10 + i:02d}:00:00", plan="a",
+                   hm0_1_m=0.3, tp_1_s=5.0, dm_1_deg=180.0, spread_1_deg=20.0, gamma_1=3.3, shape_1="jonswap",
+                   wind_speed_ms=4.0, wind_dir_deg=90.0, sea_level_m=1.5)
+        rows.append(row)
+    write_campaign(folder, {"ship": {"name": "Volcán del Teide"}, "berth": {"name": "Berth 3"},
+                            "sensor": {"position_ship_m": {"x": 10.0, "y": 0.0, "z": 18.0}},
+                            "time_zone": "UTC", "provenance": "test placeholder"}, pd.DataFrame(rows), recs)
+    return Path(folder)

@@ -302,7 +302,7 @@ def test_dag_feeds_the_truth_to_campaign_synthesis_only(tmp_path):
     calibrated optimum (select_optimum) only, never from truth_recovery;
     (2) with the truth file absent, the dry run fails in campaign_synthesize (the only
     rule that needs it) and (3) with a real campaign folder the diagnosis DAG builds
-    without the truth file at all."""
+    without the truth file at all (an empty folder is refused at DAG time)."""
     missing = str(tmp_path / "no_truth.yaml")
     truth = tmp_path / "truth.yaml"
     truth.write_text("effects: {}\n")
@@ -323,8 +323,15 @@ def test_dag_feeds_the_truth_to_campaign_synthesis_only(tmp_path):
     assert "Missing input files for rule campaign_synthesize" in err and missing in err
     real = tmp_path / "real_campaign"
     real.mkdir()
+    # an empty folder is refused before any job (the campaign is checked with the config) ...
+    empty = _dry_run(tmp_path, {"campaign": {"source": str(real), "truth_file": missing}})
+    assert empty.returncode != 0 and "manifest.yaml" in empty.stdout + empty.stderr
+    # ... a valid measured campaign builds the DAG
+    from conftest import write_valid_campaign
+
+    write_valid_campaign(real)
     ok = _dry_run(tmp_path, {"campaign": {"source": str(real), "truth_file": missing}})
-    assert ok.returncode == 0, ok.stderr[-3000:]
+    assert ok.returncode == 0, (ok.stdout + ok.stderr)[-3000:]
     assert "campaign_synthesize" not in ok.stdout and "diagnose_run" in ok.stdout
 
 

@@ -29,7 +29,7 @@ import pytest
 import xarray as xr
 import yaml
 
-from conftest import run_snakemake
+from conftest import run_snakemake, write_valid_campaign
 from mooredsim.catalog import jobs
 from mooredsim.config import load_config
 
@@ -81,7 +81,7 @@ def test_full_default_plan_has_108_jobs_partitioning_the_648_configurations():
 
 
 def test_paper_protocol_runs_the_subcatalog_phase_from_the_selection_table(tmp_path):
-    (tmp_path / "camp").mkdir()
+    write_valid_campaign(tmp_path / "camp")  # a measured campaign is checked with the config
     over = _overlay(tmp_path, {"campaign": {"source": str(tmp_path / "camp"), "protocol": "paper"},
                                "hours_subset": ["A1", "C1", "E1", "E2", "B1"]})
     cfg = load_config(CONFIG, QUICK, over, base_dir=REPO)
@@ -100,7 +100,7 @@ def test_paper_protocol_runs_the_subcatalog_phase_from_the_selection_table(tmp_p
 
 
 def test_truth_file_is_an_input_of_the_truth_recovery_rule_only(tmp_path):
-    (tmp_path / "camp").mkdir()
+    write_valid_campaign(tmp_path / "camp")  # a measured campaign is checked with the config
     truth = tmp_path / "truth.yaml"
     truth.write_text(yaml.safe_dump({"mooring": {"L7": {"pretension_kN": 180}}}))
     over = _overlay(tmp_path, {"campaign": {"source": str(tmp_path / "camp"), "truth_file": str(truth)}})
@@ -135,6 +135,7 @@ def _synthetic_campaign(folder: Path, hydro_path: Path, configfiles=(CONFIG, QUI
 
     cfg = load_config(*configfiles, base_dir=REPO)
     hours = selected_hours(cfg)
+    shutil.rmtree(folder)  # the placeholder campaign the configuration was checked with
     phys = jobs.physics_config(cfg)
     recs = {h: model_record(jobs.simulate_run(phys, str(hydro_path), find_row(cfg, TRUTH_ID),
                                               find_hour(cfg, h), TRUTH_SEED), cfg["campaign"]["sensor"])
@@ -150,7 +151,7 @@ def e2e(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("catalog_e2e")
     spec = yaml.safe_load(CONFIG.read_text())["catalog"]["reference"]["opt1"]
     (tmp / "truth.yaml").write_text(yaml.safe_dump({"mooring": spec}))
-    (tmp / "campaign").mkdir()
+    write_valid_campaign(tmp / "campaign")  # placeholder until the hydro database exists
     base = {"campaign": {"source": str(tmp / "campaign"), "truth_file": str(tmp / "truth.yaml"),
                          "min_duration_s": 500.0},
             "catalog": {"subset": SUBSET, "chunk_size": 2}}
@@ -261,7 +262,7 @@ PAPER_HOURS = ["A1", "C1", "E1", "E2", "B1"]
 
 @pytest.mark.slow
 def test_e2e_paper_protocol_runs_only_what_the_paper_ran(tmp_path):
-    (tmp_path / "campaign").mkdir()
+    write_valid_campaign(tmp_path / "campaign")  # placeholder until the hydro database exists
     over = _overlay(tmp_path, {"campaign": {"source": str(tmp_path / "campaign"), "truth_file": None,
                                             "min_duration_s": 500.0, "protocol": "paper"},
                                "hours_subset": PAPER_HOURS, "catalog": {"subset": SUBSET, "chunk_size": 2}})

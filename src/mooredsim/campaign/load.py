@@ -450,7 +450,9 @@ def _process_motion(table, rel, hour_id, fs_nominal, dt_s, max_gap_s, min_durati
         x[k] = table[c]
         lim = PLAUSIBLE_ABS[c]
         findings = channel_findings(c, table[c], fs, lpp_m=lpp_m, hm0_m=hm0_m,
-                                    gravity_compensated=gravity_compensated, expected_mean=leakage.get(c, 0.0))
+                                    gravity_compensated=gravity_compensated,
+                                    expected_mean=(leakage.get(c, 0.0) if gravity_compensated is False
+                                                   else (0.0, leakage.get(c, 0.0))))
         for severity, check, row, msg in findings:
             probs.add(severity, rel, row, c, msg, check)
         sharper = {f[1] for f in findings} & {"displacement_scale", "yaw_heading", "gravity_in_acc", "dead_channel"}

@@ -25,7 +25,8 @@ not tuned to a data set (``docs/measurements.md``, "Plausibility checks"):
   is an ``acc_offset`` warning (an uncorrected bias, gravity in units of g …).  For an IMU
   that is not gravity-compensated the offset is measured from the leakage of the record's
   mean roll and pitch, ``g (−sin θ, sin φ cos θ, cos φ cos θ − 1)`` (a static heel of 2°
-  reads 0.34 m s-2 in acc_y).
+  reads 0.34 m s-2 in acc_y); when the manifest does not say, from the nearer of zero and
+  that leakage.
 - **A dead channel** (every finite value the same, all-zero included) is an error
   (``dead_channel``): a moored ship always moves and an IMU always has noise.
 - **Flat lines.**  A signal of a moored ship has no energy at periods above about 300 s
@@ -154,7 +155,7 @@ def _equal_runs(x: np.ndarray) -> list[tuple[int, int]]:
 
 def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | None = None,
                      hm0_m: float | None = None, gravity_compensated: bool | None = None,
-                     expected_mean: float = 0.0) -> list[tuple]:
+                     expected_mean: float | tuple = 0.0) -> list[tuple]:
     """Plausibility findings of one channel ``column`` (file units, e.g. ``yaw_deg``).
 
     ``x`` holds the file's values in file order (NaN for missing cells), ``fs`` the
@@ -163,7 +164,9 @@ def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | No
     total significant wave height) sharpen the displacement bounds when given.
     ``expected_mean`` (m s-2, accelerometer channels) is the mean that gravity leaks in
     through the record's mean roll and pitch when the IMU is not gravity-compensated
-    (:func:`gravity_leakage_means`); the offset check measures from it.
+    (:func:`gravity_leakage_means`); the offset check measures from it, or from the
+    nearest of several candidates (a tuple: the manifest does not say whether the IMU is
+    gravity-compensated).
     """
     out: list[tuple] = []
     good = np.isfinite(x)
@@ -185,8 +188,10 @@ def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | No
                         f"mean {mean:.4g} m s-2 is {abs(mean) / g:.2f} g: gravity is still in this acceleration "
                         f"({said}the format requires the specific force with gravity removed at rest, whose mean "
                         f"over a record is below 1e-3 m s-2)"))
-        elif abs(mean - expected_mean) > ACC_OFFSET_MS2:
-            leak = (f" (after the {expected_mean:.3g} m s-2 that gravity leaks in through the mean roll and pitch "
+        elif min(abs(mean - e) for e in np.atleast_1d(expected_mean)) > ACC_OFFSET_MS2:
+            either = np.size(expected_mean) > 1
+            expected_mean = max(np.atleast_1d(expected_mean), key=abs)
+            leak = (f" ({'from zero and ' if either else ''}from the {expected_mean:.3g} m s-2 that gravity leaks in through the mean roll and pitch "
                     f"of an IMU that is not gravity-compensated)" if expected_mean else "")
             out.append(("warning", "acc_offset", None,
                         f"mean {mean:.4g} m s-2 is off by more than {ACC_OFFSET_MS2:g} m s-2 (10 mg){leak}: an "
@@ -246,7 +251,8 @@ def gravity_leakage_means(table: dict[str, np.ndarray], gravity_compensated: boo
     """Mean accelerometer readings (m s-2) that gravity leaks in through roll φ and pitch θ
     of an IMU that is not gravity-compensated: ``g (−sin θ, sin φ cos θ, cos φ cos θ − 1)``
     averaged over the record (``docs/measurements.md``, the sensor model); zero when the
-    manifest says ``gravity_compensated: true`` or the angles are unusable."""
+    manifest says ``gravity_compensated: true`` or the angles are unusable.  The caller
+    accepts either zero or this leakage when the manifest does not say."""
     zero = {"acc_x_ms2": 0.0, "acc_y_ms2": 0.0, "acc_z_ms2": 0.0}
     if gravity_compensated is True or "roll_deg" not in table or "pitch_deg" not in table:
         return zero
