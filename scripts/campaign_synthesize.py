@@ -1,9 +1,11 @@
 """Snakemake adapter: the synthetic prototype campaign (rule campaign_synthesize)."""
 
-from mooredsim.campaign.synthesize import synthesize_campaign_files
-from mooredsim.io.logs import setup_logging
+from mooredsim.io.logs import rule_logging
 
-setup_logging(snakemake.log[0])
+rule_logging(snakemake)
+
+from mooredsim.campaign.synthesize import synthesize_campaign_files  # noqa: E402
+
 synthesize_campaign_files(
     dict(snakemake.params.physics),
     truth_path=snakemake.input.truth,

@@ -4,6 +4,10 @@ import sys
 
 sys.modules.setdefault("dask", None)  # no dask in this job process (see mooredsim.catalog.jobs.end_job_process)
 
+from mooredsim.io.logs import rule_logging  # noqa: E402
+
+rule_logging(snakemake)
+
 from mooredsim.catalog.forcing import write_excitation  # noqa: E402
 from mooredsim.catalog.jobs import end_job_process  # noqa: E402
 
@@ -13,6 +17,5 @@ write_excitation(
     snakemake.input.hydro,
     snakemake.output.excitation,
     version=snakemake.params.version,
-    log_path=snakemake.log[0],
 )
 end_job_process()  # the file is in place: skip the interpreter's shutdown

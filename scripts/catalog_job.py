@@ -4,6 +4,10 @@ import sys
 
 sys.modules.setdefault("dask", None)  # no dask in this job process (see mooredsim.catalog.jobs.end_job_process)
 
+from mooredsim.io.logs import rule_logging  # noqa: E402
+
+rule_logging(snakemake)
+
 from mooredsim.catalog.jobs import end_job_process, run_chunk_to_store  # noqa: E402
 
 run_chunk_to_store(
@@ -13,7 +17,6 @@ run_chunk_to_store(
     snakemake.input.hydro,
     snakemake.output.store,
     members_path=snakemake.input.get("members"),
-    log_path=snakemake.log[0],
     version=snakemake.params.version,
     forcing_index=snakemake.input.forcing_index,
     forcing_version=snakemake.params.forcing_version,

@@ -1,9 +1,11 @@
 """Snakemake adapter: the diagnosis loop on the campaign (rule diagnose)."""
 
-from mooredsim.diagnosis.run import diagnose_campaign
-from mooredsim.io.logs import setup_logging
+from mooredsim.io.logs import rule_logging
 
-setup_logging(snakemake.log[0])
+rule_logging(snakemake)
+
+from mooredsim.diagnosis.run import diagnose_campaign  # noqa: E402
+
 diagnose_campaign(
     dict(snakemake.params.model),
     snakemake.input.database,

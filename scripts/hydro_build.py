@@ -1,6 +1,10 @@
 """Snakemake adapter: retardation functions and state-space fits on the sweep (rule hydro_database)."""
 
-from mooredsim.hydro.stage import memory_file
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.hydro.stage import memory_file  # noqa: E402
 
 memory_file(
     snakemake.input.sweep,
@@ -9,5 +13,4 @@ memory_file(
         "simulation": {"dt_s": snakemake.params.dt_s},
     },
     snakemake.output.database,
-    log_file=snakemake.log[0],
 )

@@ -1,6 +1,10 @@
 """Snakemake adapter: Fig. 14 RAO maps (rule hydro_rao_figure)."""
 
-from mooredsim.hydro.stage import rao_figure_file
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.hydro.stage import rao_figure_file  # noqa: E402
 
 rao_figure_file(snakemake.input.database, snakemake.output.figure,
-                orientation_deg=snakemake.params.orientation_deg, log_file=snakemake.log[0])
+                orientation_deg=snakemake.params.orientation_deg)

@@ -1,5 +1,9 @@
 """Snakemake adapter: the hydro stage summary JSON (rule hydro_summary)."""
 
-from mooredsim.hydro.stage import summary_file
+from mooredsim.io.logs import rule_logging
 
-summary_file(snakemake.input.database, snakemake.output.summary, log_file=snakemake.log[0])
+rule_logging(snakemake)
+
+from mooredsim.hydro.stage import summary_file  # noqa: E402
+
+summary_file(snakemake.input.database, snakemake.output.summary)

@@ -1,6 +1,10 @@
 """Snakemake adapter: the Capytaine frequency-direction sweep (rule hydro_sweep)."""
 
-from mooredsim.hydro.stage import sweep_file
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.hydro.stage import sweep_file  # noqa: E402
 
 sweep_file(
     {
@@ -10,6 +14,5 @@ sweep_file(
         "constants": snakemake.params.constants,
     },
     snakemake.output.sweep,
-    log_file=snakemake.log[0],
     threads=snakemake.threads,
 )

@@ -1,6 +1,10 @@
 """Snakemake adapter: type × plan table, combined netCDF and stage summary (rule operability_table)."""
 
-from mooredsim.operability.assess import write_operability_tables
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.operability.assess import write_operability_tables  # noqa: E402
 
 write_operability_tables(
     list(snakemake.input.types),
@@ -8,5 +12,4 @@ write_operability_tables(
     snakemake.output.netcdf,
     snakemake.output.summary,
     figures=list(snakemake.input.figures),
-    log_path=snakemake.log[0],
 )

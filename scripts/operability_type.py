@@ -1,6 +1,10 @@
 """Snakemake adapter: all runs of one spectral type (rule operability_type) → netCDF."""
 
-from mooredsim.operability.assess import write_type_assessment
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.operability.assess import write_type_assessment  # noqa: E402
 
 write_type_assessment(
     snakemake.params.cfg,
@@ -8,6 +12,5 @@ write_type_assessment(
     snakemake.input.hydro,
     snakemake.output.netcdf,
     optimum_json=snakemake.input.get("optimum"),
-    log_path=snakemake.log[0],
     version=snakemake.params.version,
 )

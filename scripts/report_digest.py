@@ -1,7 +1,9 @@
 """Snakemake adapter: the digest of the stage summaries (rule report_digest)."""
 
-from mooredsim.io.digest import write_digest
-from mooredsim.io.logs import setup_logging
+from mooredsim.io.logs import rule_logging
 
-setup_logging(snakemake.log[0])
+rule_logging(snakemake)
+
+from mooredsim.io.digest import write_digest  # noqa: E402
+
 write_digest(list(snakemake.input.summaries), snakemake.output.digest, snakemake.output.markdown)

@@ -1,6 +1,10 @@
 """Snakemake adapter: ranking, optimum and Table 4 ranges (rule select_optimum)."""
 
-from mooredsim.catalog.select import write_selection
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.catalog.select import write_selection  # noqa: E402
 
 write_selection(
     snakemake.input.skill,
@@ -12,5 +16,4 @@ write_selection(
     snakemake.output.ranges,
     snakemake.output.long_ranges,
     top_fraction=snakemake.params.top_fraction,
-    log_path=snakemake.log[0],
 )

@@ -1,6 +1,10 @@
 """Snakemake adapter: recovery of the synthetic truth (rule truth_recovery, reporting only)."""
 
-from mooredsim.catalog.select import write_truth_recovery
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.catalog.select import write_truth_recovery  # noqa: E402
 
 write_truth_recovery(
     snakemake.input.truth,
@@ -9,5 +13,4 @@ write_truth_recovery(
     snakemake.input.subcatalog,
     snakemake.input.optimum,
     snakemake.output.recovery,
-    log_path=snakemake.log[0],
 )

@@ -1,6 +1,10 @@
 """Snakemake adapter: per-hour summaries of the measured campaign (rule skill_measured)."""
 
-from mooredsim.catalog.skill import write_measured_summaries
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.catalog.skill import write_measured_summaries  # noqa: E402
 
 write_measured_summaries(
     snakemake.input.campaign,
@@ -9,5 +13,4 @@ write_measured_summaries(
     snakemake.output.summaries,
     max_gap_s=snakemake.params.max_gap_s,
     min_duration_s=snakemake.params.min_duration_s,
-    log_path=snakemake.log[0],
 )

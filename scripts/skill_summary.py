@@ -1,5 +1,9 @@
 """Snakemake adapter: headline numbers of the skill stage (rule skill_summary)."""
 
-from mooredsim.catalog.skill import write_skill_summary_json
+from mooredsim.io.logs import rule_logging
 
-write_skill_summary_json(snakemake.input.netcdf, snakemake.output.summary, log_path=snakemake.log[0])
+rule_logging(snakemake)
+
+from mooredsim.catalog.skill import write_skill_summary_json  # noqa: E402
+
+write_skill_summary_json(snakemake.input.netcdf, snakemake.output.summary)

@@ -1,6 +1,10 @@
 """Snakemake adapter: score the catalog stores against the measurements (rule skill_tables)."""
 
-from mooredsim.catalog.skill import build_skill_tables
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.catalog.skill import build_skill_tables  # noqa: E402
 
 build_skill_tables(
     list(snakemake.input.stores),
@@ -9,5 +13,4 @@ build_skill_tables(
     snakemake.output.netcdf,
     snakemake.output.table,
     snakemake.output.noise,
-    log_path=snakemake.log[0],
 )

@@ -1,6 +1,10 @@
 """Snakemake adapter: Figs. 7-8, the optimum's scores and the validate summary (rule validate_figures)."""
 
-from mooredsim.catalog.scenarios import write_validation
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.catalog.scenarios import write_validation  # noqa: E402
 
 write_validation(
     snakemake.input.skill,
@@ -11,5 +15,4 @@ write_validation(
     fig8_path=snakemake.output.fig8,
     table_path=snakemake.output.table,
     summary_path=snakemake.output.summary,
-    log_path=snakemake.log[0],
 )

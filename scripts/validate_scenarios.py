@@ -1,6 +1,10 @@
 """Snakemake adapter: run the optimum and the Fig. 8 scenarios (rule validate_scenarios)."""
 
-from mooredsim.catalog.scenarios import run_scenarios_to_store
+from mooredsim.io.logs import rule_logging
+
+rule_logging(snakemake)
+
+from mooredsim.catalog.scenarios import run_scenarios_to_store  # noqa: E402
 
 run_scenarios_to_store(
     snakemake.params.physics,
@@ -8,6 +12,5 @@ run_scenarios_to_store(
     snakemake.params.hours,
     snakemake.input.hydro,
     snakemake.output.store,
-    log_path=snakemake.log[0],
     version=snakemake.params.version,
 )

@@ -25,7 +25,7 @@ def main(argv: list[str] | None = None) -> int:
 
         with open(a.config) as f:
             cfg = yaml.safe_load(f)
-        build_database_file(coarse_config(cfg) if a.coarse else cfg, a.output, log_file=a.log)
+        build_database_file(coarse_config(cfg) if a.coarse else cfg, a.output, log_path=a.log)
         return 0
     from mooredsim.hydro.checks import check_database
     from mooredsim.hydro.database import load_database

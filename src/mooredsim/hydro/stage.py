@@ -11,11 +11,11 @@ from mooredsim.io.logs import setup_logging
 LOG = logging.getLogger("mooredsim.hydro")
 
 
-def build_database_file(cfg: dict, output: str, *, log_file: str | None = None, threads: int | None = None) -> None:
+def build_database_file(cfg: dict, output: str, *, log_path: str | None = None, threads: int | None = None) -> None:
     """Build the database from ``cfg`` (sections ship, berth, hydro, constants, optional simulation) into ``output``."""
     if threads:
         os.environ["OMP_NUM_THREADS"] = str(int(threads))
-    log = setup_logging(log_file)
+    log = setup_logging(log_path)
     from mooredsim.hydro.database import build_database, save_database
 
     ds = build_database(cfg, log=log)
@@ -23,23 +23,23 @@ def build_database_file(cfg: dict, output: str, *, log_file: str | None = None, 
     log.info("wrote %s", output)
 
 
-def sweep_file(cfg: dict, output: str, *, log_file: str | None = None, threads: int | None = None) -> None:
+def sweep_file(cfg: dict, output: str, *, log_path: str | None = None, threads: int | None = None) -> None:
     """The panel-model sweep only (rule hydro_sweep): ``cfg`` sections ship, berth, hydro, constants."""
     if threads:
         os.environ["OMP_NUM_THREADS"] = str(int(threads))
-    log = setup_logging(log_file)
+    log = setup_logging(log_path)
     from mooredsim.hydro.database import save_database, sweep_database
 
     save_database(sweep_database(cfg, log=log), output)
     log.info("wrote %s", output)
 
 
-def memory_file(sweep: str, cfg: dict, output: str, *, log_file: str | None = None) -> None:
+def memory_file(sweep: str, cfg: dict, output: str, *, log_path: str | None = None) -> None:
     """Retardation functions + state-space fits on a sweep → the checked database (rule hydro_database).
 
     ``cfg`` holds ``hydro`` (retardation, state_space) and ``simulation.dt_s``.
     """
-    log = setup_logging(log_file)
+    log = setup_logging(log_path)
     from mooredsim.hydro.database import add_memory, load_database, save_database
 
     ds = add_memory(load_database(sweep, check=False), cfg, log=log)
@@ -47,10 +47,10 @@ def memory_file(sweep: str, cfg: dict, output: str, *, log_file: str | None = No
     log.info("wrote %s", output)
 
 
-def summary_file(database: str, output: str, *, log_file: str | None = None) -> dict:
+def summary_file(database: str, output: str, *, log_path: str | None = None) -> dict:
     """Write the stage summary JSON: panels, run time, natural periods, largest A–K inconsistency,
     state-space fit quality and the solver's radiation state count."""
-    log = setup_logging(log_file)
+    log = setup_logging(log_path)
     from mooredsim.hydro.database import load_database
     from mooredsim.hydro.rao import natural_periods
 
@@ -78,9 +78,9 @@ def summary_file(database: str, output: str, *, log_file: str | None = None) -> 
     return out
 
 
-def rao_figure_file(database: str, output: str, *, orientation_deg: float = 0.0, log_file: str | None = None) -> None:
+def rao_figure_file(database: str, output: str, *, orientation_deg: float = 0.0, log_path: str | None = None) -> None:
     """Fig. 14 (free floating) as a PNG."""
-    setup_logging(log_file)
+    setup_logging(log_path)
     from mooredsim.hydro.database import load_database
     from mooredsim.hydro.rao import plot_rao_maps
 
