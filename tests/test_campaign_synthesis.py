@@ -94,10 +94,37 @@ def test_synthetic_campaign_loads_clean_is_reproducible_and_carries_the_hidden_e
 
 
 def test_hidden_effect_visibly_lowers_the_spectral_skill(small, coarse_db, tmp_path):
+    """Through the two rules' functions: the synthesis (no model effects passed), then the
+    summary with the model's configuration: "without" runs the model's own effects (the
+    truth's minus the hidden one), "with" adds the hidden one, and the skill rises."""
+    import json
+
+    from mooredsim.campaign.synthesize import campaign_summary_file, synthesize_campaign_files
+    from mooredsim.hydro import save_database
+
     cfg, truth = small
-    synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c")
-    camp = load_campaign(tmp_path / "c", cfg["simulation"]["dt_s"], min_duration_s=1500.0)
-    r = hidden_effect_skill(cfg, truth, coarse_db, camp.records, ["E1", "B1"])
+    (tmp_path / "truth.yaml").write_text(yaml.safe_dump(truth))
+    save_database(coarse_db, tmp_path / "db.nc")
+    synthesis_cfg = copy.deepcopy(cfg)
+    del synthesis_cfg["simulation"]["effects"]  # the synthesis rule gets none of the model's effects
+    synthesis_cfg["campaign"]["min_duration_s"] = 1500.0
+    synthesize_campaign_files(synthesis_cfg, tmp_path / "truth.yaml", tmp_path / "db.nc", tmp_path / "c",
+                              tmp_path / "synthesis.json")
+    model_cfg = copy.deepcopy(cfg)
+    model_cfg["campaign"].update(min_duration_s=1500.0, check_hours=["E1", "B1"])
+    campaign_summary_file(model_cfg, tmp_path / "truth.yaml", tmp_path / "db.nc", tmp_path / "c",
+                          tmp_path / "synthesis.json", tmp_path / "campaign.json")
+    summary = json.loads((tmp_path / "campaign.json").read_text())
+    assert summary["hidden_effects"] == ["free_long_waves"] and summary["n_hours"] == 2
+    r = summary["hidden_effect_skill"]
+    model_effects = sorted(cfg["simulation"]["effects"])
+    assert model_effects and set(model_effects) < set(truth["effects"])
+    assert r["variants"] == {"without": model_effects, "with": sorted(model_effects + ["free_long_waves"])}, r
+    # the bug this guards against: "without" scored with no physics at all
+    emptied = copy.deepcopy(model_cfg)
+    emptied["simulation"]["effects"] = {}
+    with pytest.raises(ValueError, match="share no effect with the truth"):
+        hidden_effect_skill(emptied, truth, coarse_db, {}, ["E1"])
     # the truth's own mooring scores better once the missing effect is added: CORR up,
     # nRMSE down (the time-domain BHA sits at its noise floor for 30-min records)
     assert r["mean_corr_joint_with"] > r["mean_corr_joint_without"] + 0.05, r
@@ -137,7 +164,7 @@ def test_no_calibration_or_diagnosis_rule_reads_the_truth():
     from snakemake.settings.types import OutputSettings, ResourceSettings
 
     truth = str((REPO / "config" / "truth.yaml").resolve())
-    allowed = {"campaign_synthesize", "truth_recovery"}
+    allowed = {"campaign_synthesize", "campaign_summary", "truth_recovery"}
     # 1. the concrete DAG: which jobs have the truth file among their inputs
     rules = _filegraph_inputs()
     assert truth in rules["campaign_synthesize"]
@@ -155,3 +182,24 @@ def test_no_calibration_or_diagnosis_rule_reads_the_truth():
     # 3. no script reaches around the DAG through the global config (where the path lives)
     for script in (REPO / "scripts").glob("*.py"):
         assert "snakemake.config" not in script.read_text(), script.name
+
+
+def test_the_campaign_summary_scores_with_the_models_effects_and_the_synthesis_without():
+    """The workflow's wiring: campaign_summary (hidden_effect_skill) gets the model's
+    simulation.effects as configured, campaign_synthesize none of them (the truth runs
+    with its own, and a model change must not remake the campaign)."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import OutputSettings, ResourceSettings
+
+    from mooredsim.config import load_config
+
+    effects = load_config(REPO / "config" / "config.yaml")["simulation"]["effects"]
+    assert effects
+    with SnakemakeApi(OutputSettings(quiet=set())) as api:
+        wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
+                          workdir=REPO)._workflow
+        rules = {r.name: r for r in wf.rules}
+        check = rules["campaign_summary"].params.physics
+        synth = rules["campaign_synthesize"].params.physics
+    assert check["simulation"]["effects"] == effects
+    assert "effects" not in synth["simulation"] and "user_effect_modules" not in synth["simulation"]

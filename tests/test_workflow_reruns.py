@@ -30,7 +30,7 @@ def test_adding_an_effect_changes_the_params_of_the_solver_rules_only(tmp_path):
     base = _static_params([REPO / "config" / "config.yaml", REPO / "config" / "quick.yaml"])
     new = _static_params([REPO / "config" / "config.yaml", overlay])
     changed = {r for r in base if base[r] != new.get(r)}
-    assert {"catalog_job", "diagnose_run", "operability_type", "validate_scenarios"} <= changed, changed
+    assert {"catalog_job", "diagnose_run", "operability_type", "validate_scenarios", "campaign_summary"} <= changed, changed
     assert not changed & {"hydro_sweep", "hydro_database", "campaign_synthesize", "skill_measured"}, changed
 
 

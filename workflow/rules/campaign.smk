@@ -2,20 +2,24 @@
 # made by the solver from the hidden truth (campaign.truth_file) and measured by the IMU
 # sensor model, written in the campaign format of docs/measurements.md.  With a folder as
 # `campaign.source` (real data) this stage is absent and later stages read that folder.
-# The truth file is an input of campaign_synthesize (and of the reporting rule
-# truth_recovery) only: no calibration or diagnosis rule reads it.
+# The truth file is an input of campaign_synthesize, of campaign_summary (the cost of the
+# hidden effects in skill) and of the reporting rule truth_recovery only: no calibration or
+# diagnosis rule reads it.
 
 CAMPAIGN_SYNTHETIC = config["campaign"]["source"] == "synthetic"
 
 # The configuration the truth runs with (its own physics replace simulation.effects).
 CAMPAIGN_PHYSICS = {k: config[k] for k in ("constants", "ship", "berth", "mooring", "simulation",
                                            "hours_table", "hours_subset", "events", "analysis") if k in config}
-# the truth's effects replace the model's: an added model effect must not rerun the campaign
+# the truth runs with its own effects (synthesize.truth_config), so the synthesis gets none
+# of the model's: an added model effect must not rerun the synthetic campaign
 CAMPAIGN_PHYSICS["simulation"] = {k: v for k, v in config["simulation"].items()
                                   if k not in ("effects", "user_effect_modules")}
-CAMPAIGN_PHYSICS["simulation"]["effects"] = {}
 CAMPAIGN_PHYSICS["campaign"] = {k: v for k, v in config["campaign"].items()
                                 if k in ("sensor", "check_hours", "max_gap_s", "min_duration_s")}
+# the cost of the hidden effects is scored with the MODEL's physics (its effects kept):
+# "without" = the model as configured, "with" = the model plus the truth's hidden effects
+CAMPAIGN_MODEL_PHYSICS = {**CAMPAIGN_PHYSICS, "simulation": config["simulation"]}
 
 from mooredsim.catalog.jobs import table_files as _campaign_table_files
 
@@ -30,7 +34,7 @@ if CAMPAIGN_SYNTHETIC:
             tables=CAMPAIGN_TABLES,
         output:
             campaign=directory(res("campaign", "synthetic")),
-            summary=summary("campaign"),
+            summary=res("campaign", "synthesis.json"),
         log:
             log_path("campaign", "campaign_synthesize.log"),
         benchmark:
@@ -45,6 +49,28 @@ if CAMPAIGN_SYNTHETIC:
             "synthetic prototype campaign from the hidden truth → {output.campaign}"
         script:
             "../../scripts/campaign_synthesize.py"
+
+    rule campaign_summary:
+        input:
+            database=res("hydro", "hydrodb.nc"),
+            truth=config["campaign"]["truth_file"],
+            campaign=res("campaign", "synthetic"),
+            synthesis=res("campaign", "synthesis.json"),
+            tables=_campaign_table_files(CAMPAIGN_MODEL_PHYSICS),
+        output:
+            summary=summary("campaign"),
+        log:
+            log_path("campaign", "campaign_summary.log"),
+        params:
+            physics=CAMPAIGN_MODEL_PHYSICS,
+            version=f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-campaign{VERSIONS.CAMPAIGN}",
+        resources:
+            mem_mb=1500,
+            runtime=30,
+        message:
+            "the skill the hidden effects cost the model (truth's mooring, model physics) → {output.summary}"
+        script:
+            "../../scripts/campaign_summary.py"
 
     rule campaign:
         input:

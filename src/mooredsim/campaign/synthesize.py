@@ -157,7 +157,7 @@ def synthesize_campaign(cfg: dict, truth: dict, hydro, folder, *, fmt: str = "ne
         "sampling_rate_hz": fs,
         "format": fmt,
         "channel_std": stds,
-        "hidden_effects": hidden_effects(cfg, truth),
+        "truth_effects": sorted(truth["effects"]),
         "run_time_s": time.perf_counter() - t0,
     }
 
@@ -166,12 +166,24 @@ def hidden_effect_skill(cfg: dict, truth: dict, hydro, measured: dict, hour_ids)
     """How much the truth's hidden effects lower the skill, on the given hours.
 
     For each hour the truth's own mooring runs over the model seeds with (a) the model's
-    physics (``simulation.effects``) and (b) the model's physics plus the truth's hidden
-    effects, both through the model's sensor chain (``campaign.sensor``), and both are
-    scored against the measured record.  (b) is what a perfect calibration of the mooring
-    could reach once the missing effect is added; (a) what it reaches without it.
-    Returns per-hour joint BHA / nRMSE / CORR of (a) and (b) and their means.
+    physics (``simulation.effects``: the truth's effects but its hidden ones, with the
+    model's settings) and (b) the model's physics plus the truth's hidden effects, both
+    through the model's sensor chain (``campaign.sensor``), and both are scored against
+    the measured record.  (b) is what a perfect calibration of the mooring could reach
+    once the missing effect is added; (a) what it reaches without it.
+    Returns per-hour joint BHA / nRMSE / CORR of (a) and (b), their means and the effects
+    each variant ran with (``variants``).
+
+    ``cfg`` is the model's configuration, its effects included: a configuration without
+    any of the truth's effects (e.g. one whose ``simulation.effects`` was emptied) would
+    score "without" against a model that has no physics at all, and is refused.
     """
+    model_effects = sorted(cfg["simulation"].get("effects") or {})
+    hidden = hidden_effects(cfg, truth)
+    if not set(model_effects) & set(truth["effects"]):
+        raise ValueError(f"hidden_effect_skill: the model's simulation.effects {model_effects} share no effect "
+                         f"with the truth's {sorted(truth['effects'])}: pass the model configuration with its "
+                         f"own effects, not the campaign's")
     from mooredsim.analysis.skill import score
     from mooredsim.solver.run import run_case
 
@@ -183,7 +195,8 @@ def hidden_effect_skill(cfg: dict, truth: dict, hydro, measured: dict, hour_ids)
     for name in hidden_effects(cfg, truth):
         with_cfg["simulation"]["effects"][name] = copy.deepcopy(truth["effects"][name])
     sensor = cfg.get("campaign", {}).get("sensor", {})
-    out = {"hours": {}, "variants": {"without": "model physics", "with": "model physics + hidden effects"}}
+    out = {"hours": {}, "hidden_effects": hidden,
+           "variants": {"without": model_effects, "with": sorted(with_cfg["simulation"]["effects"])}}
     for hid in hour_ids:
         rec = hour_record(hours.loc[hid].to_dict() | {"hour_id": hid})
         scores = {}
@@ -203,7 +216,9 @@ def hidden_effect_skill(cfg: dict, truth: dict, hydro, measured: dict, hour_ids)
 
 
 def synthesize_campaign_files(cfg: dict, truth_path, hydro_path, folder, summary_path) -> dict:
-    """The ``campaign`` rule: read the truth and the database, write folder + summary."""
+    """The ``campaign_synthesize`` rule: read the truth and the database, write the
+    campaign folder and the synthesis summary (``summary_path``).  ``cfg`` needs no
+    model effects: the truth runs with its own (:func:`truth_config`)."""
     from mooredsim.hydro.database import load_database
     from mooredsim.io.atomic import write_json
 
@@ -211,9 +226,31 @@ def synthesize_campaign_files(cfg: dict, truth_path, hydro_path, folder, summary
     hydro = load_database(hydro_path)
     summary = synthesize_campaign(cfg, truth, hydro, folder)
     summary["truth_file"] = str(truth_path)
-    if summary["hidden_effects"]:
-        from .load import load_campaign
+    write_json(summary, summary_path)
+    return summary
 
+
+def campaign_summary_file(cfg: dict, truth_path, hydro_path, folder, synthesis_json, summary_path) -> dict:
+    """The ``campaign_summary`` rule: the synthesis summary plus the effects the model
+    lacks (``hidden_effects``) and their cost in skill (``hidden_effect_skill``, the
+    truth's mooring with the model's physics, without and with the hidden effects).
+
+    ``cfg`` is the model's configuration with its ``simulation.effects``: this rule, not
+    the synthesis, reruns when the model's effects change.
+    """
+    import json
+
+    from mooredsim.hydro.database import load_database
+    from mooredsim.io.atomic import write_json
+
+    from .load import load_campaign
+
+    summary = json.loads(Path(synthesis_json).read_text())
+    truth = load_truth(truth_path)
+    summary["hidden_effects"] = hidden_effects(cfg, truth)
+    summary["model_effects"] = sorted(cfg["simulation"].get("effects") or {})
+    if summary["hidden_effects"]:
+        hydro = load_database(hydro_path)
         camp = load_campaign(folder, float(cfg["simulation"]["dt_s"]),
                              max_gap_s=float(cfg["campaign"].get("max_gap_s", 2.0)),
                              min_duration_s=float(cfg["campaign"].get("min_duration_s", 3000.0)))
