@@ -11,6 +11,89 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 
+# -- tests write only to temporary folders ------------------------------------------------
+#: never part of the check: caches of Python and pytest, the git link of a worktree
+_UNCHECKED = {".git", "__pycache__", ".pytest_cache", ".ruff_cache", ".mypy_cache", ".ci-venv", ".venv"}
+
+
+def _repo_snapshot(root: Path = REPO) -> dict[str, tuple[int, int]]:
+    """{relative path: (mtime_ns, size)} of every file of the repository (a zarr store
+    counts as one entry, its directory), caches left out."""
+    out = {}
+    for top, dirs, files in os.walk(root):
+        rel = os.path.relpath(top, root)
+        keep = []
+        for d in dirs:
+            if d in _UNCHECKED or d.endswith(".egg-info"):
+                continue
+            if d.endswith(".zarr"):
+                st = os.stat(os.path.join(top, d))
+                out[os.path.normpath(os.path.join(rel, d)) + "/"] = (st.st_mtime_ns, 0)
+                continue
+            keep.append(d)
+        dirs[:] = keep
+        for f in files:
+            if f in _UNCHECKED or f.endswith(".pyc"):
+                continue
+            try:
+                st = os.stat(os.path.join(top, f))
+            except FileNotFoundError:  # removed while walking
+                continue
+            out[os.path.normpath(os.path.join(rel, f))] = (st.st_mtime_ns, st.st_size)
+    return out
+
+
+def _workflow_running_here(root: Path = REPO) -> bool:
+    """Whether a Snakemake run holds a lock on the repository as its working directory."""
+    return any((root / ".snakemake" / "locks").glob("*.lock"))
+
+
+def repository_changes(before: dict, after: dict, *, skip=()) -> list[str]:
+    """Human-readable list of files added, changed or removed between two snapshots,
+    leaving out paths under the ``skip`` prefixes."""
+    def kept(p):
+        return not any(p == s or p.startswith(s.rstrip("/") + "/") for s in skip)
+
+    added = [f"added {p}" for p in sorted(set(after) - set(before)) if kept(p)]
+    removed = [f"removed {p}" for p in sorted(set(before) - set(after)) if kept(p)]
+    changed = [f"changed {p}" for p in sorted(set(after) & set(before)) if after[p] != before[p] and kept(p)]
+    return added + changed + removed
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _module_leaves_the_repository_alone(request):
+    """Fails a test module that leaves new, changed or removed files in the repository:
+    tests write to temporary folders (``tmp_path``) only.  While a workflow runs in the
+    repository itself (a Snakemake lock under .snakemake/locks), its results folders and
+    .snakemake/ change under the tests' feet and are left out of the check."""
+    before = _repo_snapshot()
+    yield
+    after = _repo_snapshot()
+    skip = [".snakemake", "results", "results_quick"] if _workflow_running_here() else []
+    changes = repository_changes(before, after, skip=skip)
+    if changes:
+        pytest.fail(f"{request.module.__name__} wrote into the repository {REPO} (tests write to tmp_path only):\n  "
+                    + "\n  ".join(changes[:20]) + (f"\n  … {len(changes) - 20} more" if len(changes) > 20 else ""),
+                    pytrace=False)
+
+
+_DAG_WORKDIR: list[Path] = []
+
+
+def dag_workdir() -> Path:
+    """A working directory outside the repository for loading the workflow in-process
+    (Snakemake's API writes .snakemake/ there and changes into it); one per test process,
+    removed at exit."""
+    if not _DAG_WORKDIR:
+        import atexit
+        import shutil
+        import tempfile
+
+        d = Path(tempfile.mkdtemp(prefix="mooredsim-dag-"))
+        atexit.register(shutil.rmtree, d, ignore_errors=True)
+        _DAG_WORKDIR.append(d)
+    return _DAG_WORKDIR[0]
+
 
 @pytest.fixture(scope="session")
 def repo_root() -> Path:

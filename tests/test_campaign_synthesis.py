@@ -17,6 +17,8 @@ from mooredsim.campaign.load import load_campaign
 from mooredsim.campaign.synthesize import (TruthError, hidden_effect_skill, hidden_effects, load_truth,
                                            synthesize_campaign)
 
+from conftest import dag_workdir
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -134,7 +136,7 @@ def test_hidden_effect_visibly_lowers_the_spectral_skill(small, coarse_db, tmp_p
 def _filegraph_inputs(args=()):
     """{rule: [input files]} from `snakemake --filegraph` (the DAG's file view)."""
     out = subprocess.run([sys.executable, "-m", "snakemake", "--filegraph", *args, "-s", str(REPO / "Snakefile"),
-                          "-d", str(REPO), "--workflow-profile", "none"],
+                          "-d", str(dag_workdir()), "--workflow-profile", "none"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rules = {}
     for block in out.split("label=<")[1:]:
@@ -173,7 +175,7 @@ def test_no_calibration_or_diagnosis_rule_reads_the_truth():
     # 2. no rule passes the truth (or the campaign config that names it) as a parameter
     with SnakemakeApi(OutputSettings(quiet=set())) as api:
         wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
-                          workdir=REPO)._workflow
+                          workdir=dag_workdir())._workflow
         for rule in wf.rules:
             if rule.name in allowed:
                 continue
@@ -197,7 +199,7 @@ def test_the_campaign_summary_scores_with_the_models_effects_and_the_synthesis_w
     assert effects
     with SnakemakeApi(OutputSettings(quiet=set())) as api:
         wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
-                          workdir=REPO)._workflow
+                          workdir=dag_workdir())._workflow
         rules = {r.name: r for r in wf.rules}
         check = rules["campaign_summary"].params.physics
         synth = rules["campaign_synthesize"].params.physics

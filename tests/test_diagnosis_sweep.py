@@ -12,10 +12,11 @@ seeds and budget as below and names the one that fits better beyond the noise.  
 evaluations of the strength, then 8 of the joint Nelder–Mead over the strength and the
 candidate's shape parameters); the stick–slip cases are calibrated with their
 expected candidate, the stick–slip law ``fender_stick_slip`` (friction force, stiction
-ratio, Stribeck speed), even when it is not named.  Writes
-``results/summary/diagnose_sweep.json`` and merges the headline numbers into
-``results/summary/diagnose.json`` (key ``hidden_effect_sweep``).  The slow-drift
-detection limit is measured first (:func:`test_slow_drift_detection_limit`).
+ratio, Stribeck speed), even when it is not named.  Writes ``diagnose_sweep.json`` (every
+case) and ``hidden_effect_sweep.json`` (the headline numbers) into pytest's temporary
+folder ``diagnosis-sweep0/`` (choose its parent with ``pytest --basetemp=DIR``; the
+path is printed) — never into the repository.  The slow-drift detection limit is
+measured first (:func:`test_slow_drift_detection_limit`).
 
 Asserted: the true effect ranks first in ≥ 90 % of the cases with an effect (the
 ranking's first candidate, before the detection test and the tie-break), hit rate ≥ 80 % among the cases where an effect is named, no case names the
@@ -40,7 +41,14 @@ from mooredsim.diagnosis import signatures as SG
 from mooredsim.diagnosis import synthetic as SY
 from mooredsim.io.atomic import write_json
 
-REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture(scope="module")
+def sweep_dir(tmp_path_factory) -> Path:
+    """Where the sweep's summaries go: a temporary folder of this pytest session."""
+    d = tmp_path_factory.mktemp("diagnosis-sweep", numbered=True)
+    print(f"hidden-effect sweep summaries: {d}", flush=True)
+    return d
 HOURS = ("E3", "E4", "E5")
 SCALES = (0.5, 1.0)
 TRUTH_SEEDS = (7001, 7002)
@@ -78,13 +86,13 @@ LADDER_SEEDS = (7001, 7002, 7003)
 
 
 @pytest.mark.full
-def test_slow_drift_detection_limit(study_cfg, coarse_db):
+def test_slow_drift_detection_limit(study_cfg, coarse_db, sweep_dir):
     """The detection limit of slow drift, measured: model A (first-order waves only), a
     truth with Newman drift at 2–16× its strength, three truth seeds each, 20-min
     records, every candidate.  Records, per strength, how often slow drift is named and
     how often it ranks first, the variance ratio of Newman drift (strength 1, alone) to
     the first-order response in each band, and the smallest strength named in every
-    seed (``results/summary/diagnose_sweep.json`` → ``slow_drift_detection_limit``).
+    seed (``diagnose_sweep.json`` → ``slow_drift_detection_limit``).
 
     Asserted (what the method must do whatever the limit): no case names another
     effect, and at the strongest truth (16×, far above the seed noise) every seed names
@@ -138,7 +146,7 @@ def test_slow_drift_detection_limit(study_cfg, coarse_db):
                                                                prep.signatures["snr"].values)
                              if str(c).startswith("slow_drift")},
               "cases": rows}
-    p = REPO / "results" / "summary" / "diagnose_sweep.json"
+    p = sweep_dir / "diagnose_sweep.json"
     current = json.loads(p.read_text()) if p.exists() else {}
     current["slow_drift_detection_limit"] = result
     write_json(current, p)
@@ -148,7 +156,7 @@ def test_slow_drift_detection_limit(study_cfg, coarse_db):
 
 
 @pytest.mark.full
-def test_hidden_effect_sweep(study_cfg, coarse_db):
+def test_hidden_effect_sweep(study_cfg, coarse_db, sweep_dir):
     t0 = time.time()
     cases = []
     for model_name, (effects, names) in MODELS.items():
@@ -205,7 +213,7 @@ def test_hidden_effect_sweep(study_cfg, coarse_db):
                     cases.append(row)
                     print(json.dumps(row, default=str), flush=True)
     summary = summarise(cases, wall_time_s=time.time() - t0)
-    write_summary(summary)
+    write_summary(summary, sweep_dir)
     false_alarms = [c for c in cases if c["expected"] is None and c["verdict"] != R.NOTHING]
     reductions = [c["error_reduction"] for c in cases if "error_reduction" in c and c["verdict"] == c["expected"]]
     head = {k: v for k, v in summary.items() if k != "cases"}
@@ -305,10 +313,9 @@ def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
     }
 
 
-def write_summary(summary: dict) -> None:
-    """results/summary/diagnose_sweep.json, the ``hidden_effect_sweep`` key of
-    results/summary/diagnose.json, and the copy the diagnose rule reports."""
-    out = REPO / "results" / "summary"
+def write_summary(summary: dict, out: Path) -> None:
+    """``out``/diagnose_sweep.json (every case, with the slow-drift limit when measured
+    first) and ``out``/hidden_effect_sweep.json (the headline numbers)."""
     prev = json.loads((out / "diagnose_sweep.json").read_text()) if (out / "diagnose_sweep.json").exists() else {}
     if "slow_drift_detection_limit" in prev:  # written by test_slow_drift_detection_limit
         summary = {**summary, "slow_drift_detection_limit": prev["slow_drift_detection_limit"]}
@@ -317,11 +324,7 @@ def write_summary(summary: dict) -> None:
     if "slow_drift_detection_limit" in head:
         head["slow_drift_detection_limit"] = {k: v for k, v in head["slow_drift_detection_limit"].items()
                                               if k != "cases"}
-    p = out / "diagnose.json"
-    current = json.loads(p.read_text()) if p.exists() else {}
-    current["hidden_effect_sweep"] = head
-    write_json(current, p)
-    write_json(head, REPO / "results" / "diagnosis_history" / "hidden_effect_sweep.json")
+    write_json(head, out / "hidden_effect_sweep.json")
 
 
 def test_summarise_counts_rank_first_and_verdicts_separately():

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from conftest import dag_workdir
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -14,7 +16,7 @@ def _rules():
 
     with SnakemakeApi(OutputSettings(quiet=set())) as api:
         wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
-                          workdir=REPO)._workflow
+                          workdir=dag_workdir())._workflow
         return {r.name: r for r in wf.rules}
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from conftest import dag_workdir
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -14,7 +16,7 @@ def _static_params(configfiles):
 
     with SnakemakeApi(OutputSettings(quiet=set())) as api:
         wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
-                          workdir=REPO, config_settings=ConfigSettings(configfiles=[Path(c) for c in configfiles]))._workflow
+                          workdir=dag_workdir(), config_settings=ConfigSettings(configfiles=[Path(c) for c in configfiles]))._workflow
         return {r.name: {k: v for k, v in r.params.items() if not callable(v)} for r in wf.rules}
 
 

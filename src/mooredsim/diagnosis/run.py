@@ -582,12 +582,6 @@ def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnos
                  measured_records={h: max(camp.segments.get(h) or [camp.records[h]], key=lambda r: r.sizes["time"])
                                    for h in setup.hour_ids}, workers=workers)
     write_diagnosis(d, outdir, ledger=ledger, figures=figures)
-    if ledger:
-        # the method's own validation (hit rate, error reductions, false alarms of the
-        # hidden-effect sweep, tests/test_diagnosis_sweep.py), kept beside the ledger
-        sweep = Path(ledger).parent / "hidden_effect_sweep.json"
-        if sweep.exists():
-            d.summary["hidden_effect_sweep"] = json.loads(sweep.read_text())
     if summary_path:
         write_json(d.summary, summary_path)
     return d.summary
