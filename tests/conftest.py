@@ -48,29 +48,42 @@ def _workflow_running_here(root: Path = REPO) -> bool:
     return any((root / ".snakemake" / "locks").glob("*.lock"))
 
 
-def repository_changes(before: dict, after: dict, *, skip=()) -> list[str]:
+def _tracked_files(root: Path = REPO) -> frozenset[str]:
+    """The files git tracks (edited by the developer, perhaps while the tests run)."""
+    try:
+        out = subprocess.run(["git", "-C", str(root), "ls-files", "-z"], capture_output=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return frozenset()
+    return frozenset(os.path.normpath(p) for p in out.stdout.decode().split("\0") if p) if out.returncode == 0 \
+        else frozenset()
+
+
+def repository_changes(before: dict, after: dict, *, skip=(), tracked=frozenset()) -> list[str]:
     """Human-readable list of files added, changed or removed between two snapshots,
-    leaving out paths under the ``skip`` prefixes."""
+    leaving out paths under the ``skip`` prefixes and edits of ``tracked`` files (the
+    source a developer may be editing meanwhile; a new file always counts)."""
     def kept(p):
         return not any(p == s or p.startswith(s.rstrip("/") + "/") for s in skip)
 
     added = [f"added {p}" for p in sorted(set(after) - set(before)) if kept(p)]
-    removed = [f"removed {p}" for p in sorted(set(before) - set(after)) if kept(p)]
-    changed = [f"changed {p}" for p in sorted(set(after) & set(before)) if after[p] != before[p] and kept(p)]
+    removed = [f"removed {p}" for p in sorted(set(before) - set(after)) if kept(p) and p not in tracked]
+    changed = [f"changed {p}" for p in sorted(set(after) & set(before))
+               if after[p] != before[p] and kept(p) and p not in tracked]
     return added + changed + removed
 
 
 @pytest.fixture(scope="module", autouse=True)
 def _module_leaves_the_repository_alone(request):
-    """Fails a test module that leaves new, changed or removed files in the repository:
-    tests write to temporary folders (``tmp_path``) only.  While a workflow runs in the
+    """Fails a test module that leaves new files in the repository, or changes or
+    removes files git does not track (results, caches of the workflow): tests write to
+    temporary folders (``tmp_path``) only.  While a workflow runs in the
     repository itself (a Snakemake lock under .snakemake/locks), its results folders and
     .snakemake/ change under the tests' feet and are left out of the check."""
     before = _repo_snapshot()
     yield
     after = _repo_snapshot()
     skip = [".snakemake", "results", "results_quick"] if _workflow_running_here() else []
-    changes = repository_changes(before, after, skip=skip)
+    changes = repository_changes(before, after, skip=skip, tracked=_tracked_files())
     if changes:
         pytest.fail(f"{request.module.__name__} wrote into the repository {REPO} (tests write to tmp_path only):\n  "
                     + "\n  ".join(changes[:20]) + (f"\n  … {len(changes) - 20} more" if len(changes) > 20 else ""),

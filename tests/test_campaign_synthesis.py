@@ -107,9 +107,9 @@ def test_hidden_effect_visibly_lowers_the_spectral_skill(small, coarse_db, tmp_p
     cfg, truth = small
     (tmp_path / "truth.yaml").write_text(yaml.safe_dump(truth))
     save_database(coarse_db, tmp_path / "db.nc")
-    synthesis_cfg = copy.deepcopy(cfg)
-    del synthesis_cfg["simulation"]["effects"]  # the synthesis rule gets none of the model's effects
-    synthesis_cfg["campaign"]["min_duration_s"] = 1500.0
+    # the synthesis rule gets none of the model's effects, sensor chain or analysis settings
+    synthesis_cfg = {k: copy.deepcopy(v) for k, v in cfg.items() if k not in ("analysis", "campaign")}
+    del synthesis_cfg["simulation"]["effects"]
     synthesize_campaign_files(synthesis_cfg, tmp_path / "truth.yaml", tmp_path / "db.nc", tmp_path / "c",
                               tmp_path / "synthesis.json")
     model_cfg = copy.deepcopy(cfg)
@@ -205,3 +205,5 @@ def test_the_campaign_summary_scores_with_the_models_effects_and_the_synthesis_w
         synth = rules["campaign_synthesize"].params.physics
     assert check["simulation"]["effects"] == effects
     assert "effects" not in synth["simulation"] and "user_effect_modules" not in synth["simulation"]
+    assert "analysis" not in synth and "campaign" not in synth
+    assert check["analysis"] and check["campaign"]["sensor"] is not None

@@ -8,18 +8,20 @@
 
 CAMPAIGN_SYNTHETIC = config["campaign"]["source"] == "synthetic"
 
-# The configuration the truth runs with (its own physics replace simulation.effects).
+# The configuration the truth runs with: the study case's ship, berth, mooring, hours and
+# solver settings.  The truth runs with its own effects and its own sensor (truth file,
+# synthesize.truth_config), so the synthesis gets none of the model's effects, sensor chain
+# or analysis settings: changing those must not remake the synthetic campaign.
 CAMPAIGN_PHYSICS = {k: config[k] for k in ("constants", "ship", "berth", "mooring", "simulation",
-                                           "hours_table", "hours_subset", "events", "analysis") if k in config}
-# the truth runs with its own effects (synthesize.truth_config), so the synthesis gets none
-# of the model's: an added model effect must not rerun the synthetic campaign
+                                           "hours_table", "hours_subset", "events") if k in config}
 CAMPAIGN_PHYSICS["simulation"] = {k: v for k, v in config["simulation"].items()
                                   if k not in ("effects", "user_effect_modules")}
-CAMPAIGN_PHYSICS["campaign"] = {k: v for k, v in config["campaign"].items()
-                                if k in ("sensor", "check_hours", "max_gap_s", "min_duration_s")}
-# the cost of the hidden effects is scored with the MODEL's physics (its effects kept):
-# "without" = the model as configured, "with" = the model plus the truth's hidden effects
-CAMPAIGN_MODEL_PHYSICS = {**CAMPAIGN_PHYSICS, "simulation": config["simulation"]}
+# the cost of the hidden effects (campaign_summary) is scored with the MODEL's physics, its
+# effects kept ("without" = the model as configured, "with" = plus the truth's hidden
+# effects), through the model's sensor chain and the skill's analysis settings
+CAMPAIGN_MODEL_PHYSICS = {**CAMPAIGN_PHYSICS, "simulation": config["simulation"], "analysis": config["analysis"],
+                          "campaign": {k: v for k, v in config["campaign"].items()
+                                       if k in ("sensor", "check_hours", "max_gap_s", "min_duration_s")}}
 
 from mooredsim.catalog.jobs import table_files as _campaign_table_files
 
