@@ -102,7 +102,7 @@ def test_digest_collects_every_stage_summary(tmp_path):
         write_digest([tmp_path / "bad.json"], tmp_path / "r2.json", tmp_path / "r2.md")
 
 
-def test_workflow_lint_is_clean_apart_from_the_conda_notice(repo_root):
+def test_workflow_lint_is_clean_apart_from_the_conda_notice(repo_root, tmp_path):
     """`snakemake --lint`: every finding is the conda/container notice (a pip-installed
     workflow); any other lint (missing log, hard-coded path prefix, …) fails."""
     import re
@@ -110,7 +110,7 @@ def test_workflow_lint_is_clean_apart_from_the_conda_notice(repo_root):
     import sys
 
     out = subprocess.run([sys.executable, "-m", "snakemake", "--lint", "-s", str(repo_root / "Snakefile"),
-                          "-d", str(repo_root), "--workflow-profile", "none"],
+                          "-d", str(tmp_path), "--workflow-profile", "none"],
                          capture_output=True, text=True, timeout=300)
     text = out.stdout + out.stderr
     kinds = set(re.findall(r"^\s*\* (.+?):?$", text, flags=re.M))

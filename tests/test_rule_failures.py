@@ -259,7 +259,8 @@ def test_a_killed_job_is_unlocked_and_its_temporary_removed_by_the_next_run(tmp_
         proc.wait(timeout=30)
     assert orphans[0].exists() and not (wd / "out" / "slow.json").exists()
     locked = _snakemake(wd, "out/slow.json")
-    assert locked.returncode != 0 and "--unlock" in locked.stdout + locked.stderr
+    out = locked.stdout + locked.stderr
+    assert locked.returncode != 0 and "Directory cannot be locked" in out and "--unlock" in out, out[-2000:]
     assert _snakemake(wd, "--unlock").returncode == 0
     rerun = _snakemake(wd, "out/slow.json", "--rerun-incomplete")
     assert rerun.returncode == 0, rerun.stderr[-3000:]
@@ -296,6 +297,9 @@ def test_a_write_removes_the_temporaries_of_dead_writers_only(tmp_path):
     finally:
         from mooredsim.io import logs
 
+        import logging
+
+        logging.captureWarnings(False)
         sys.excepthook = sys.__excepthook__
         logs._RULE_LOG = None
         logs.setup_logging(None)
@@ -316,6 +320,9 @@ def test_library_functions_log_into_the_rule_log_after_rule_logging(tmp_path):
         text = log.read_text()
         assert "first line" in text and "from the library" in text and "again" in text, text
     finally:
+        import logging
+
+        logging.captureWarnings(False)
         sys.excepthook = sys.__excepthook__
         logs._RULE_LOG = None
         logs.setup_logging(None)
