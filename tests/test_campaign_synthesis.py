@@ -17,6 +17,8 @@ from mooredsim.campaign.load import load_campaign
 from mooredsim.campaign.synthesize import (TruthError, hidden_effect_skill, hidden_effects, load_truth,
                                            synthesize_campaign)
 
+from conftest import dag_workdir
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -96,10 +98,37 @@ def test_synthetic_campaign_loads_clean_is_reproducible_and_carries_the_hidden_e
 
 
 def test_hidden_effect_visibly_lowers_the_spectral_skill(small, coarse_db, tmp_path):
+    """Through the two rules' functions: the synthesis (no model effects passed), then the
+    summary with the model's configuration: "without" runs the model's own effects (the
+    truth's minus the hidden one), "with" adds the hidden one, and the skill rises."""
+    import json
+
+    from mooredsim.campaign.synthesize import campaign_summary_file, synthesize_campaign_files
+    from mooredsim.hydro import save_database
+
     cfg, truth = small
-    synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c")
-    camp = load_campaign(tmp_path / "c", cfg["simulation"]["dt_s"], min_duration_s=1500.0)
-    r = hidden_effect_skill(cfg, truth, coarse_db, camp.records, ["E1", "B1"])
+    (tmp_path / "truth.yaml").write_text(yaml.safe_dump(truth))
+    save_database(coarse_db, tmp_path / "db.nc")
+    # the synthesis rule gets none of the model's effects, sensor chain or analysis settings
+    synthesis_cfg = {k: copy.deepcopy(v) for k, v in cfg.items() if k not in ("analysis", "campaign")}
+    del synthesis_cfg["simulation"]["effects"]
+    synthesize_campaign_files(synthesis_cfg, tmp_path / "truth.yaml", tmp_path / "db.nc", tmp_path / "c",
+                              tmp_path / "synthesis.json")
+    model_cfg = copy.deepcopy(cfg)
+    model_cfg["campaign"].update(min_duration_s=1500.0, check_hours=["E1", "B1"])
+    campaign_summary_file(model_cfg, tmp_path / "truth.yaml", tmp_path / "db.nc", tmp_path / "c",
+                          tmp_path / "synthesis.json", tmp_path / "campaign.json")
+    summary = json.loads((tmp_path / "campaign.json").read_text())
+    assert summary["hidden_effects"] == ["free_long_waves"] and summary["n_hours"] == 2
+    r = summary["hidden_effect_skill"]
+    model_effects = sorted(cfg["simulation"]["effects"])
+    assert model_effects and set(model_effects) < set(truth["effects"])
+    assert r["variants"] == {"without": model_effects, "with": sorted(model_effects + ["free_long_waves"])}, r
+    # the bug this guards against: "without" scored with no physics at all
+    emptied = copy.deepcopy(model_cfg)
+    emptied["simulation"]["effects"] = {}
+    with pytest.raises(ValueError, match="share no effect with the truth"):
+        hidden_effect_skill(emptied, truth, coarse_db, {}, ["E1"])
     # the truth's own mooring scores better once the missing effect is added: CORR up,
     # nRMSE down (the time-domain BHA sits at its noise floor for 30-min records)
     assert r["mean_corr_joint_with"] > r["mean_corr_joint_without"] + 0.05, r
@@ -109,7 +138,7 @@ def test_hidden_effect_visibly_lowers_the_spectral_skill(small, coarse_db, tmp_p
 def _filegraph_inputs(args=()):
     """{rule: [input files]} from `snakemake --filegraph` (the DAG's file view)."""
     out = subprocess.run([sys.executable, "-m", "snakemake", "--filegraph", *args, "-s", str(REPO / "Snakefile"),
-                          "-d", str(REPO), "--workflow-profile", "none"],
+                          "-d", str(dag_workdir()), "--workflow-profile", "none"],
                          capture_output=True, text=True, timeout=300, check=True).stdout
     rules = {}
     for block in out.split("label=<")[1:]:
@@ -139,7 +168,7 @@ def test_no_calibration_or_diagnosis_rule_reads_the_truth():
     from snakemake.settings.types import OutputSettings, ResourceSettings
 
     truth = str((REPO / "config" / "truth.yaml").resolve())
-    allowed = {"campaign_synthesize", "truth_recovery"}
+    allowed = {"campaign_synthesize", "campaign_summary", "truth_recovery"}
     # 1. the concrete DAG: which jobs have the truth file among their inputs
     rules = _filegraph_inputs()
     assert truth in rules["campaign_synthesize"]
@@ -148,7 +177,7 @@ def test_no_calibration_or_diagnosis_rule_reads_the_truth():
     # 2. no rule passes the truth (or the campaign config that names it) as a parameter
     with SnakemakeApi(OutputSettings(quiet=set())) as api:
         wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
-                          workdir=REPO)._workflow
+                          workdir=dag_workdir())._workflow
         for rule in wf.rules:
             if rule.name in allowed:
                 continue
@@ -157,3 +186,26 @@ def test_no_calibration_or_diagnosis_rule_reads_the_truth():
     # 3. no script reaches around the DAG through the global config (where the path lives)
     for script in (REPO / "scripts").glob("*.py"):
         assert "snakemake.config" not in script.read_text(), script.name
+
+
+def test_the_campaign_summary_scores_with_the_models_effects_and_the_synthesis_without():
+    """The workflow's wiring: campaign_summary (hidden_effect_skill) gets the model's
+    simulation.effects as configured, campaign_synthesize none of them (the truth runs
+    with its own, and a model change must not remake the campaign)."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import OutputSettings, ResourceSettings
+
+    from mooredsim.config import load_config
+
+    effects = load_config(REPO / "config" / "config.yaml")["simulation"]["effects"]
+    assert effects
+    with SnakemakeApi(OutputSettings(quiet=set())) as api:
+        wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile",
+                          workdir=dag_workdir())._workflow
+        rules = {r.name: r for r in wf.rules}
+        check = rules["campaign_summary"].params.physics
+        synth = rules["campaign_synthesize"].params.physics
+    assert check["simulation"]["effects"] == effects
+    assert "effects" not in synth["simulation"] and "user_effect_modules" not in synth["simulation"]
+    assert "analysis" not in synth and "campaign" not in synth
+    assert check["analysis"] and check["campaign"]["sensor"] is not None
