@@ -75,6 +75,10 @@ hydro:
   quay_wall:
     enabled: false           # open water: the pier is discontinuous (Section 2.3.1)
     gap_m: 2.0
+  caissons:                  # the pier's caissons as fixed bodies in the panel model (docs/hydro.md)
+    enabled: false           # an option: open water stays the default (cost and RAO figures in docs/hydro.md)
+    panel_size_m: 3.0        # caisson wall panels (horizontal; vertical cosine-clustered to the surface)
+    damping_lid_epsilon: 0.05  # damping lid on the hull-caisson gap (Chen 2005); 0 = undamped free surface
   retardation:
     memory_s: 90.0
     taper: cosine            # taper shape over the last 25 % of the memory

@@ -8,6 +8,13 @@ HYDRO_SHIP = {k: v for k, v in config["ship"].items()
               if k in ("name", "loa_m", "lpp_m", "beam_m", "depth_m", "design_draught_m", "draught_m", "hull",
                        "gm_m", "radii_of_gyration_m")}
 HYDRO_SWEEP = {k: v for k, v in config["hydro"].items() if k not in ("retardation", "state_space")}
+# With the caissons in the panel model the sweep also depends on the caisson and fender
+# tables and the ship's position along the berth (passed as values: editing them reruns it).
+HYDRO_BERTH = {"depth_lwl_m": config["berth"]["depth_lwl_m"]}
+if config["hydro"].get("caissons", {}).get("enabled"):
+    from mooredsim.hydro.berth import berth_geometry
+
+    HYDRO_BERTH.update(berth_geometry(config))
 
 
 rule hydro_sweep:
@@ -19,7 +26,7 @@ rule hydro_sweep:
         log_path("hydro", "hydro_sweep.benchmark.tsv")
     params:
         ship=HYDRO_SHIP,
-        berth={"depth_lwl_m": config["berth"]["depth_lwl_m"]},
+        berth=HYDRO_BERTH,
         hydro=HYDRO_SWEEP,
         constants=config["constants"],
         version=VERSIONS.HYDRO,

@@ -129,6 +129,13 @@ properties:
         properties:
           enabled: {type: boolean, default: false}
           gap_m: {$ref: "#/$defs/nonneg", default: 2.0}
+      caissons:
+        type: object
+        additionalProperties: false
+        properties:
+          enabled: {type: boolean, default: false}
+          panel_size_m: {$ref: "#/$defs/pos", default: 3.0}
+          damping_lid_epsilon: {$ref: "#/$defs/nonneg", default: 0.05}
       retardation:
         type: object
         additionalProperties: false

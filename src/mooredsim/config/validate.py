@@ -216,6 +216,9 @@ class _Checker:
         if abs(h.get("sea_level_m", 0.0)) > b["tidal_range_m"] + 1.0:
             self.add("hydro.sea_level_m", f"outside the tidal range 0..{b['tidal_range_m']} m (+1 m)",
                      h.get("sea_level_m"))
+        if h.get("quay_wall", {}).get("enabled") and h.get("caissons", {}).get("enabled"):
+            self.add("hydro.caissons.enabled", "true together with hydro.quay_wall.enabled: choose one berth model",
+                     True)
 
     def simulation(self):
         sim = self.cfg["simulation"]

@@ -97,7 +97,7 @@ def check_database(ds: xr.Dataset, *, r2_min: float | None = None) -> list[Findi
             idx = np.argwhere(bad)[0]
             where = ", ".join(f"{d}={v[d].values[i]!s}" for d, i in zip(v.dims, idx) if d in v.coords)
             out.append(Finding("error", f"{name} is NaN/inf ({int(bad.sum())} values), first at {where}"))
-    wall = bool(int(ds.attrs.get("quay_wall", 0)))
+    wall = bool(int(ds.attrs.get("quay_wall", 0))) or str(ds.attrs.get("berth_model", "open_water")) != "open_water"
     lim = float(ds.attrs.get("omega_mesh_limit", np.inf))
     valid = om <= lim
     if not valid.all():
@@ -118,7 +118,7 @@ def check_database(ds: xr.Dataset, *, r2_min: float | None = None) -> list[Findi
                 continue
             sp = _spikes(om, y)
             if len(sp):
-                # with a quay wall, the undamped potential-flow gap resonances are sharp too:
+                # beside a quay wall or caissons, the (undamped or lid-damped) potential-flow gap resonances are sharp too:
                 # reported, but not an error
                 level, what = ("warning", "spike (gap resonance or irregular frequency)") if wall \
                     else ("error", "irregular-frequency spike")

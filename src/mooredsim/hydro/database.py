@@ -103,7 +103,7 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     import capytaine as cpt
 
     log = log or LOG
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     ship, hydro, const = cfg["ship"], cfg["hydro"], cfg["constants"]
     rho, g = float(const["rho_kg_m3"]), float(const["g_m_s2"])
     depth = float(cfg["berth"]["depth_lwl_m"]) + float(hydro["sea_level_m"])
@@ -114,8 +114,27 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     beta = np.deg2rad(np.arange(0.0, 360.0 - 1e-9, step))
     sb = build_ship_body(ship, hydro, const)
     quay = hydro.get("quay_wall", {}) or {}
+    caissons = hydro.get("caissons", {}) or {}
+    if quay.get("enabled") and caissons.get("enabled"):
+        raise ValueError("hydro.quay_wall.enabled and hydro.caissons.enabled are both true: choose one berth model")
+    mode = berth_mode(hydro)
     omega_lid, deep_kh = 0.0, np.inf
-    if quay.get("enabled"):
+    berth_info: dict = {}
+    if mode == "caissons":
+        from mooredsim.hydro.berth import build_berth_model, solve_berth_infinite_frequency, solve_berth_sweep
+
+        model = build_berth_model(cfg, sb, depth)
+        omega_lid, _ = sweep_options(hydro, sb, g)
+        berth_info = dict(caisson_gap_m=model.gap_m, n_caisson_panels=model.n_caisson_panels,
+                          n_caisson_lid_panels=model.n_caisson_lid_panels, n_damping_lid_panels=model.n_patch_panels,
+                          damping_lid_epsilon=model.epsilon, caisson_panel_size_m=float(caissons.get("panel_size_m", 3.0)),
+                          omega_mesh_limit_caissons=model.omega_mesh_limit_caissons)
+        log.info("caissons: %d wall + %d lid panels, hull %d panels (full mesh), gap %.2f m, damping lid %d panels "
+                 "(epsilon %g); lids at omega >= %.3f rad/s", model.n_caisson_panels, model.n_caisson_lid_panels,
+                 model.n_ship_panels, model.gap_m, model.n_patch_panels, model.epsilon, omega_lid)
+        ds_cpt = solve_berth_sweep(model, omega, beta, water_depth=depth, rho=rho, g=g, omega_lid=omega_lid, log=log)
+        a_inf = solve_berth_infinite_frequency(model, water_depth=depth, rho=rho, g=g)
+    elif mode == "image_wall":
         from mooredsim.hydro.quay import solve_with_quay_wall
 
         ds_cpt, a_inf = solve_with_quay_wall(sb, omega, beta, water_depth=depth, rho=rho, g=g,
@@ -128,7 +147,9 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
         a_inf = solve_infinite_frequency(sb.body_no_lid, water_depth=depth, rho=rho, g=g)
     dofs = list(DOFS)
     K_hs = sb.body.compute_hydrostatic_stiffness(rho=rho, g=g).sel(influenced_dof=dofs, radiating_dof=dofs).values
-    symmetric = sb.info.get("mesh_source") == "parametric"
+    # port/starboard symmetry holds for the parametric hull in open water only (a wall or
+    # caissons on the starboard side couple sway, roll and yaw with surge, heave and pitch)
+    symmetric = sb.info.get("mesh_source") == "parametric" and mode == "open_water"
 
     def sq(name):
         v = ds_cpt[name]
@@ -147,9 +168,11 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
         A, Bv = _zero_asymmetric(A, (1, 2)), _zero_asymmetric(Bv, (1, 2))
         Ainf, K_hs = _zero_asymmetric(Ainf, (0, 1)), _zero_asymmetric(K_hs, (0, 1))
     # mean drift from the free-floating RAO (the ship's real inertia and hydrostatics)
-    if quay.get("enabled"):
+    if mode != "open_water":
         drift = np.zeros((len(omega), len(beta), 6))
-        log.info("quay wall: far-field mean drift is not valid with a wall; mean_drift_force set to zero")
+        log.warning("%s: the far-field (Maruo) mean drift is not valid beside a structure and Capytaine 3.0 has "
+                    "no near-field drift: mean_drift_force is set to zero (attribute mean_drift_computed = 0)",
+                    mode.replace("_", " "))
     else:
         work = ds_cpt.copy()
         work["inertia_matrix"] = xr.DataArray(sb.inertia_matrix, dims=["influenced_dof", "radiating_dof"],
@@ -186,19 +209,32 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
         rho=rho, g=g, water_depth=depth, sea_level_m=float(hydro["sea_level_m"]),
         cog_ship_frame=sb.cog_ship_frame, displacement_kg=sb.mass, KG_m=sb.KG, GM_m=sb.GM, KB_m=sb.KB, BM_m=sb.BM,
         n_panels=sb.n_panels, n_lid_panels=sb.n_lid_panels, mesh_hash=sb.mesh_hash,
-        capytaine_version=cpt.__version__, quay_wall=int(bool(quay.get("enabled"))),
+        capytaine_version=cpt.__version__, quay_wall=int(mode == "image_wall"), berth_model=mode,
+        mean_drift_computed=int(mode == "open_water"),
         quay_gap_m=float(quay.get("gap_m", np.nan)) if quay.get("enabled") else np.nan,
         omega_mesh_limit=sb.omega_mesh_limit, omega_lid_min=float(omega_lid), deep_water_kh=float(deep_kh),
         mesh_spacing=str(hydro["mesh"].get("spacing", "uniform")),
         conventions=CONVENTIONS, mesh_source=str(sb.info.get("mesh_source")),
     )
+    ds.attrs.update(berth_info)
     for key in ("block_coefficient", "midship_coefficient_mesh", "hull_exponent"):
         if key in sb.info:
             ds.attrs[key] = float(sb.info[key])
     ds = _units(ds)
     ds.attrs["sweep_time_s"] = time.perf_counter() - t0
+    ds.attrs["sweep_cpu_s"] = time.process_time() - c0
     log.info("panel-model sweep done in %.1f s", ds.attrs["sweep_time_s"])
     return ds
+
+
+def berth_mode(hydro: dict) -> str:
+    """The berth model of the sweep: ``open_water``, ``image_wall`` (``hydro.quay_wall``) or
+    ``caissons`` (``hydro.caissons``; :mod:`mooredsim.hydro.berth`)."""
+    if (hydro.get("caissons", {}) or {}).get("enabled"):
+        return "caissons"
+    if (hydro.get("quay_wall", {}) or {}).get("enabled"):
+        return "image_wall"
+    return "open_water"
 
 
 def sweep_options(hydro: dict, sb, g: float) -> tuple[float, float]:
@@ -239,7 +275,7 @@ def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = Non
     keeping the panel model's one as ``added_mass_inf_panel``.
     """
     log = log or LOG
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     hydro = cfg["hydro"]
     ret = hydro["retardation"]
     ds = sweep.copy()
@@ -297,7 +333,9 @@ def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = Non
     cons = kernel_consistency(ds)
     ds.attrs["kernel_consistency_max"] = float(cons.max())
     ds.attrs["kernel_consistency_dof"] = str(cons["dof"].values[int(np.argmax(cons.values))])
-    ds.attrs["run_time_s"] = float(ds.attrs.get("sweep_time_s", 0.0)) + time.perf_counter() - t0
+    ds.attrs["memory_time_s"] = time.perf_counter() - t0
+    ds.attrs["memory_cpu_s"] = time.process_time() - c0
+    ds.attrs["run_time_s"] = float(ds.attrs.get("sweep_time_s", 0.0)) + ds.attrs["memory_time_s"]
     raise_on_errors(check_database(ds, r2_min=float(hydro["state_space"]["r2_min"])), source="built database", log=log)
     log.info("database built in %.1f s; largest A–K inconsistency %.3f (%s)", ds.attrs["run_time_s"],
              ds.attrs["kernel_consistency_max"], ds.attrs["kernel_consistency_dof"])

@@ -51,6 +51,8 @@ def summary_file(database: str, output: str, *, log_file: str | None = None) -> 
     """Write the stage summary JSON: panels, run time, natural periods, largest A–K inconsistency,
     state-space fit quality and the solver's radiation state count."""
     log = setup_logging(log_file)
+    import numpy as np
+
     from mooredsim.hydro.database import load_database
     from mooredsim.hydro.rao import natural_periods
 
@@ -61,6 +63,14 @@ def summary_file(database: str, output: str, *, log_file: str | None = None) -> 
     out = {
         "n_panels": int(ds.attrs["n_panels"]), "n_lid_panels": int(ds.attrs["n_lid_panels"]),
         "run_time_s": float(ds.attrs["run_time_s"]),
+        # time per part of the stage, wall clock and process CPU (all threads), as measured
+        # inside rule hydro_sweep (Capytaine) and rule hydro_database (K(t), state space)
+        "sweep_time_s": float(ds.attrs.get("sweep_time_s", np.nan)),
+        "sweep_cpu_s": float(ds.attrs.get("sweep_cpu_s", np.nan)),
+        "database_time_s": float(ds.attrs.get("memory_time_s", np.nan)),
+        "database_cpu_s": float(ds.attrs.get("memory_cpu_s", np.nan)),
+        "berth_model": str(ds.attrs.get("berth_model", "image_wall" if int(ds.attrs.get("quay_wall", 0)) else "open_water")),
+        "mean_drift_computed": bool(int(ds.attrs.get("mean_drift_computed", 1))),
         "displacement_kg": float(ds.attrs["displacement_kg"]), "KG_m": float(ds.attrs["KG_m"]),
         "GM_m": float(ds.attrs["GM_m"]), "water_depth_m": float(ds.attrs["water_depth"]),
         "natural_period_heave_s": tn["Heave"], "natural_period_roll_s": tn["Roll"], "natural_period_pitch_s": tn["Pitch"],
