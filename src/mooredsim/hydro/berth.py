@@ -31,11 +31,13 @@ is the ordinary free surface).  Capytaine 3.0 has no such option, so the sweep o
 module builds Capytaine's influence matrices (the engine of its ``BEMSolver``) on the
 hull, the caissons, their irregular-frequency lids **and** source panels on S_d at z = 0,
 and solves the system itself.  The ship's and caissons' Green function satisfies the
-undamped condition, so on S_d the sources σ_d only contribute their jump:
-(∂_z − ν) φ = σ_d there (measured with Capytaine's matrices: diagonal 0.993–0.999,
-off-diagonal ≤ 0.5 %), and the rows of S_d read
+undamped condition, so on S_d only the sheet's own jump remains: a source sheet on z = 0
+coincides with its free-surface image, and just below it (the fluid side)
+(∂_z − ν) φ = −σ_d (Capytaine's matrices give +0.993…+0.999 on the diagonal and ≤ 0.5 %
+off it for the side the panel normal points to, z > 0: the fluid side is its negative).
+The rows of S_d read
 
-    σ_d − iεν (S σ)_d = iεν φ_I      (φ_I: the incident wave; 0 for radiation),
+    σ_d + iεν (S σ)_d = −iεν φ_I      (φ_I: the incident wave; 0 for radiation),
 
 which gives σ_d = 0, i.e. Capytaine's own solution, when ε = 0.  The lid covers, for each
 caisson, the free surface between its face and the hull's waterline over the length
@@ -300,10 +302,12 @@ def _solve_frequency(model: BerthModel, omega: float, beta: np.ndarray, *, lid: 
     for j, pb in enumerate(rad + dif):
         rhs[:n0, j] = pb.boundary_condition
     if patch is not None:
-        A[n0:, :] = -1j * eps * nu * S[n0:, :]
+        # rows of S_d: (∂_z − ν) φ = −σ_d on the fluid side (below the sheet), so
+        # ∂_z φ − ν(1 + iε) φ = 0 reads  σ_d + iεν (S σ)_d = −iεν φ_I
+        A[n0:, :] = 1j * eps * nu * S[n0:, :]
         A[n0:, n0:] += np.eye(full.nb_faces - n0)
         for j, pb in enumerate(dif):
-            rhs[n0:, len(rad) + j] = 1j * eps * nu * airy_waves_potential(patch.faces_centers, pb)
+            rhs[n0:, len(rad) + j] = -1j * eps * nu * airy_waves_potential(patch.faces_centers, pb)
     sol = lu_solve(lu_factor(A, check_finite=False), rhs, check_finite=False)
     phi = S[:n0][fb.hull_mask] @ sol
     pressure = 1j * omega * rho * phi

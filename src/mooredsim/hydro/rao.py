@@ -114,6 +114,9 @@ def plot_rao_maps(ds: xr.Dataset, path, *, orientation_deg: float = 0.0, stiffne
     for ax in axes[:, 0]:
         ax.set_ylabel("wave direction, coming from (deg N)")
     kind = "with linearised moorings" if stiffness is not None else "free floating"
+    berth = str(ds.attrs.get("berth_model", "image_wall" if int(ds.attrs.get("quay_wall", 0)) else "open_water"))
+    kind += {"open_water": ", open water", "image_wall": ", quay wall (image method)",
+             "caissons": ", beside the caissons"}.get(berth, f", {berth}")
     fig.suptitle(title or f"RAO amplitude ({kind}); bow to N: from 90° = beam (E), 180° = following (S), 270° = beam (W)")
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")
