@@ -1,6 +1,7 @@
 """Cost of the panel-model sweep per berth model (the "Berth models" table of docs/hydro.md).
 
     OMP_NUM_THREADS=2 python benchmarks/hydro_berth.py config/config.yaml [omega ...]
+    MODES=caissons OMP_NUM_THREADS=2 python benchmarks/hydro_berth.py config/config.yaml 0.8
 
 Solves the default mesh at a few frequencies (default 0.8 rad/s without the lid and
 1.5 rad/s with it, all 24 directions) in each berth model — open water, image wall,
@@ -47,7 +48,8 @@ runs = {
                                         [w], beta, kochin=False, **kw),
     "caissons": lambda w: solve_berth_sweep(model, [w], beta, omega_lid=omega_lid, **kw),
 }
-for name, run in runs.items():
+for name in os.environ.get("MODES", ",".join(runs)).split(","):
+    run = runs[name]
     per = {}
     for w in omegas:
         t0, c0 = time.perf_counter(), time.process_time()

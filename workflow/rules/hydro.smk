@@ -32,8 +32,9 @@ rule hydro_sweep:
         version=VERSIONS.HYDRO,
     threads: 2
     resources:
-        mem_mb=1500,
-        runtime=60,
+        # caissons: dense 3,000-3,500-panel matrices (S, K, the system and its LU, complex)
+        mem_mb=4000 if HYDRO_BERTH.get("caissons") else 1500,
+        runtime=300 if HYDRO_BERTH.get("caissons") else 60,
     message:
         "Capytaine frequency-direction sweep of the hull → {output.sweep}"
     script:
