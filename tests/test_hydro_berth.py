@@ -86,35 +86,39 @@ def test_caisson_solve_without_damping_lid_equals_capytaine_multibody(study, coa
                                                                               influenced_dof="Heave"))
 
 
-def _box_beside_caisson(eps: float, gap: float = 1.0):
-    """A 40 × 10 × 5 m box with a 40-m caisson 1 m off its starboard side, 20 m depth."""
+def _box_beside_caisson(eps: float):
+    """A 40 × 10 × 5 m box with a 40-m caisson 1 m off its starboard side, 20 m depth (coarse)."""
     import capytaine as cpt
 
-    box = cpt.mesh_parallelepiped(size=(40.0, 10.0, 10.0), center=(0, 0, 0), resolution=(20, 5, 6)).immersed_part()
+    box = cpt.mesh_parallelepiped(size=(40.0, 10.0, 10.0), center=(0, 0, 0), resolution=(10, 3, 4)).immersed_part()
     sb = SimpleNamespace(body=SimpleNamespace(mesh=box, lid_mesh=None), cog=np.zeros(3))
-    rect = [{"caisson": "c", "x0": -20.0, "x1": 20.0, "y_face": -5.0 - gap, "y_back": -13.0 - gap}]
-    m = bm.BerthModel(sb, rect, depth=20.0, panel_size=2.0, epsilon=abs(eps), lid_depth=0.5)
-    m.epsilon = eps          # a negative ε (energy input) only for the test's counter-check
-    return m
+    rect = [{"caisson": "c", "x0": -20.0, "x1": 20.0, "y_face": -6.0, "y_back": -14.0}]
+    return bm.BerthModel(sb, rect, depth=20.0, panel_size=4.0, epsilon=eps, lid_depth=0.5)
 
 
-GAP_BAND = np.linspace(0.9, 1.9, 21)
+#: 1.0-1.5 rad/s: the gap's piston resonance of this geometry is at 1.25 rad/s (measured:
+#: |F3| 3.1e6 N/m there against 0.5e6 at 1.0 rad/s without the lid)
+GAP_BAND = np.linspace(1.0, 1.5, 11)
 
 
-def test_damping_lid_damps_the_gap_resonance():
-    """The 1-m gap between a box and a caisson has a piston resonance that shows as a sharp peak
-    of the heave damping and excitation.  The damping lid (ε = 0.1) must lower the peak of
-    |F3| and of B33 over the band; an energy-injecting lid (ε = −0.05) must raise it — so the
-    test fails if the sign of the dissipative term is wrong; with ε = 0 the lid has no panels."""
-    res = {}
-    for eps in (0.0, 0.1, -0.05):
+def test_damping_lid_damps_the_gap_resonance_and_nothing_else():
+    """The 1-m gap between a box and a caisson resonates at 1.25 rad/s (sharp peaks of |F3|,
+    B33 and B22).  With the damping lid the peak of |F3| must fall with ε (ε = 0, 0.05, 0.2:
+    measured 3.08, 1.26, 0.57e6 N/m) while the damping stays positive — the lid with the
+    wrong sign of its dissipative term made B33 and B22 negative there — and the response
+    away from the resonance (1.0 rad/s) must stay within 5 %; with ε = 0 the lid has no panels."""
+    peak, off = {}, {}
+    for eps in (0.0, 0.05, 0.2):
         m = _box_beside_caisson(eps)
-        ds = bm.solve_berth_sweep(m, GAP_BAND, [np.pi / 2], water_depth=20.0, rho=1025.0, g=9.81, omega_lid=99.0)
-        res[eps] = (np.abs(ds["excitation_force"].sel(influenced_dof="Heave").values[:, 0]).max(),
-                    ds["radiation_damping"].sel(radiating_dof="Heave", influenced_dof="Heave").values.max())
         assert (m.patch is None) == (eps == 0)
-    assert res[0.1][0] < 0.9 * res[0.0][0] and res[0.1][1] < 0.9 * res[0.0][1]
-    assert res[-0.05][0] > res[0.0][0] and res[-0.05][1] > res[0.0][1]
+        ds = bm.solve_berth_sweep(m, GAP_BAND, [np.pi / 2], water_depth=20.0, rho=1025.0, g=9.81, omega_lid=99.0)
+        f3 = np.abs(ds["excitation_force"].sel(influenced_dof="Heave").values[:, 0])
+        peak[eps], off[eps] = f3.max(), f3[0]
+        for d in ("Sway", "Heave"):
+            assert np.all(ds["radiation_damping"].sel(radiating_dof=d, influenced_dof=d).values > 0), (eps, d)
+    assert peak[0.0] > 4 * off[0.0]                      # the resonance is there
+    assert peak[0.05] < 0.6 * peak[0.0] and peak[0.2] < 0.6 * peak[0.05]
+    assert off[0.05] == pytest.approx(off[0.0], rel=0.05) and off[0.2] == pytest.approx(off[0.0], rel=0.05)
 
 
 def test_caisson_database_records_the_missing_drift_and_breaks_the_135_225_symmetry(study, tmp_path):
