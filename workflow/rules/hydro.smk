@@ -8,6 +8,8 @@ HYDRO_SHIP = {k: v for k, v in config["ship"].items()
               if k in ("name", "loa_m", "lpp_m", "beam_m", "depth_m", "design_draught_m", "draught_m", "hull",
                        "gm_m", "radii_of_gyration_m")}
 HYDRO_SWEEP = {k: v for k, v in config["hydro"].items() if k not in ("retardation", "state_space")}
+if not HYDRO_SWEEP.get("caissons", {}).get("enabled"):
+    HYDRO_SWEEP.pop("caissons", None)   # its settings do not change an open-water or image-wall sweep
 # With the caissons in the panel model the sweep also depends on the caisson and fender
 # tables and the ship's position along the berth (passed as values: editing them reruns it).
 HYDRO_BERTH = {"depth_lwl_m": config["berth"]["depth_lwl_m"]}

@@ -47,12 +47,15 @@ def memory_file(sweep: str, cfg: dict, output: str, *, log_file: str | None = No
     log.info("wrote %s", output)
 
 
+def _attr(ds, key: str):
+    """A float attribute of the database, or None when an older database lacks it."""
+    return float(ds.attrs[key]) if key in ds.attrs else None
+
+
 def summary_file(database: str, output: str, *, log_file: str | None = None) -> dict:
     """Write the stage summary JSON: panels, run time, natural periods, largest A–K inconsistency,
     state-space fit quality and the solver's radiation state count."""
     log = setup_logging(log_file)
-    import numpy as np
-
     from mooredsim.hydro.database import load_database
     from mooredsim.hydro.rao import natural_periods
 
@@ -65,10 +68,10 @@ def summary_file(database: str, output: str, *, log_file: str | None = None) -> 
         "run_time_s": float(ds.attrs["run_time_s"]),
         # time per part of the stage, wall clock and process CPU (all threads), as measured
         # inside rule hydro_sweep (Capytaine) and rule hydro_database (K(t), state space)
-        "sweep_time_s": float(ds.attrs.get("sweep_time_s", np.nan)),
-        "sweep_cpu_s": float(ds.attrs.get("sweep_cpu_s", np.nan)),
-        "database_time_s": float(ds.attrs.get("memory_time_s", np.nan)),
-        "database_cpu_s": float(ds.attrs.get("memory_cpu_s", np.nan)),
+        "sweep_time_s": _attr(ds, "sweep_time_s"),
+        "sweep_cpu_s": _attr(ds, "sweep_cpu_s"),
+        "database_time_s": _attr(ds, "memory_time_s"),
+        "database_cpu_s": _attr(ds, "memory_cpu_s"),
         "berth_model": str(ds.attrs.get("berth_model", "image_wall" if int(ds.attrs.get("quay_wall", 0)) else "open_water")),
         "mean_drift_computed": bool(int(ds.attrs.get("mean_drift_computed", 1))),
         "displacement_kg": float(ds.attrs["displacement_kg"]), "KG_m": float(ds.attrs["KG_m"]),
