@@ -96,7 +96,9 @@ def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     """The Capytaine frequency–direction sweep of the configured hull, without K(t).
 
     Reads ``ship``, ``berth.depth_lwl_m``, ``constants``, ``hydro`` (mesh, omega range,
-    direction step, sea level, quay wall, retardation, state space) and ``simulation.dt_s``
+    direction step, sea level, quay wall, caissons, retardation, state space); with
+    ``hydro.caissons.enabled`` also the caisson and fender tables and ``ship.midship_x_m``
+    (:func:`mooredsim.hydro.berth.berth_geometry`) and ``simulation.dt_s``
     (the step of K(t); 0.2 s when absent).  Returns the Dataset of
     ``docs/hydro-database.md``, already checked (raises :class:`DatabaseError`).
     """
