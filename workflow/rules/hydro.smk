@@ -8,6 +8,15 @@ HYDRO_SHIP = {k: v for k, v in config["ship"].items()
               if k in ("name", "loa_m", "lpp_m", "beam_m", "depth_m", "design_draught_m", "draught_m", "hull",
                        "gm_m", "radii_of_gyration_m")}
 HYDRO_SWEEP = {k: v for k, v in config["hydro"].items() if k not in ("retardation", "state_space")}
+if not HYDRO_SWEEP.get("caissons", {}).get("enabled"):
+    HYDRO_SWEEP.pop("caissons", None)   # its settings do not change an open-water or image-wall sweep
+# With the caissons in the panel model the sweep also depends on the caisson and fender
+# tables and the ship's position along the berth (passed as values: editing them reruns it).
+HYDRO_BERTH = {"depth_lwl_m": config["berth"]["depth_lwl_m"]}
+if config["hydro"].get("caissons", {}).get("enabled"):
+    from mooredsim.hydro.berth import berth_geometry
+
+    HYDRO_BERTH.update(berth_geometry(config))
 
 
 rule hydro_sweep:
@@ -19,14 +28,15 @@ rule hydro_sweep:
         log_path("hydro", "hydro_sweep.benchmark.tsv")
     params:
         ship=HYDRO_SHIP,
-        berth={"depth_lwl_m": config["berth"]["depth_lwl_m"]},
+        berth=HYDRO_BERTH,
         hydro=HYDRO_SWEEP,
         constants=config["constants"],
         version=VERSIONS.HYDRO,
     threads: 2
     resources:
-        mem_mb=1500,
-        runtime=60,
+        # caissons: dense 3,000-3,500-panel matrices (S, K, the system and its LU, complex)
+        mem_mb=4000 if HYDRO_BERTH.get("caissons") else 1500,
+        runtime=300 if HYDRO_BERTH.get("caissons") else 60,
     message:
         "Capytaine frequency-direction sweep of the hull → {output.sweep}"
     script:
