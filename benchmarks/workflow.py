@@ -42,7 +42,7 @@ Prints ``name=value`` lines:
                            ``benchmark:`` file: its sampling cost the controller), and
 ``job_after_runs_cpu_s``   its part after the runs (that minus ``cpu_startup_s`` and
                            ``cpu_runs_s``): the zarr import and the store write (the
-                           interpreter's shutdown is skipped since speed session 6:
+                           interpreter's shutdown is skipped by
                            ``end_job_process``, ≈ 0.02 s instead of ≈ 0.4 s) — the scaling
                            takes this, or the store write when larger;
 ``job_cpu_s_per_hour``     CPU seconds of one 4-configuration job per later berthing hour
@@ -85,7 +85,7 @@ Prints ``name=value`` lines:
                            the fraction (imports and kernel loads excluded by a warm-up run);
 ``speedup_vs_single_run_path``: that over the catalog job's steady CPU per run (the sum of the
                            ``*_ms_per_run`` parts);
-``target_*``               the issue's targets and the ratios of the figures to them (below 1:
+``target_*``               the targets and the ratios of the figures to them (below 1:
                            met): ``full_catalog_skill_wall_min_2cores`` / 30 min,
                            ``full_store_gb`` / 2 GB, ``max_rss_mb`` / 2048 MB;
 ``machine``                the CPU model and the number of cores the figures were measured on

@@ -235,7 +235,7 @@ def summarise(cases: list[dict], wall_time_s: float | None = None) -> dict:
     Two rates: ``hit_rate_all``, the cases whose verdict names the true effect (the
     detection test passed, and the ranking — or the tie-break — separated it from the
     runner-up beyond the noise), and ``rank_first_rate``, the cases whose ranking puts
-    the true effect first (the issue's criterion), whatever the verdict's significance.
+    the true effect first, whatever the verdict's significance.
     ``n_tie_breaks_unseparated_true_best`` counts the tie-breaks left undecided
     (verdict "unexplained") in which the true effect has the lower calibrated error."""
     seen, uniq = set(), []
