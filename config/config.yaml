@@ -55,7 +55,7 @@ berth:
   bollards_table: config/bollards.csv      # Fig. 2 (positions estimated, assumption)
   fenders_table: config/fenders.csv        # F01-F05, Section 2.1 / Fig. 2
   fender_curves_table: config/fender_curves.csv  # normalised reaction-deflection curves
-  fender_v_reg_ms: 0.01      # regularisation speed of the Coulomb friction law (physics.md)
+  fender_v_reg_ms: 0.01      # regularisation speed of the Coulomb friction law (config/README.md)
 
 hydro:
   mesh:

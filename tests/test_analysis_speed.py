@@ -2,8 +2,8 @@
 
 The catalog's per-run analysis (Welch spectra, the sensor chain's high-pass) was sped up
 with numba kernels that perform the same floating-point operations in the same order.
-These tests are the proof that the numbers did not change (so ``versions.ANALYSIS``
-stays): each compares, with exact equality (tolerance 0), the production function with
+These tests check that the numbers are unchanged (so ``versions.ANALYSIS``
+holds): each compares, with exact equality (tolerance 0), the production function with
 the formulation it replaced (kept here verbatim as the reference) or with scipy itself.
 """
 

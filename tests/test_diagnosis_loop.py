@@ -225,7 +225,7 @@ def _rmap(z_surge_sway: float):
 
 
 def test_words_say_which_channels_band_factor_and_hours():
-    """Reference sentence of the issue: 'surge and sway energy … is 4× too low … in every
+    """The words' reference sentence: 'surge and sway energy … is 4× too low … in every
     hour of event E'."""
     from mooredsim.diagnosis.bands import Band
 
@@ -394,7 +394,7 @@ def test_diagnose_command_refuses_a_bad_config_naming_the_key(tmp_path, capsys):
 
 
 def test_worker_pool_gives_the_serial_numbers_bit_for_bit(setup):
-    """Part of issue 7 (diagnose_run on the cores it is given): the model runs of a
+    """diagnose_run on the cores it is given: the model runs of a
     diagnosis sent to 2 worker processes (:func:`SG.worker_pool`) give the same
     features as the serial path, exactly (np.array_equal, tolerance 0), with and
     without the kept records, also for a copy of the setup with other seeds (how the

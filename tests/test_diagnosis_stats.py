@@ -697,7 +697,7 @@ def test_fender_stick_slip_force_is_stribeck_with_stiction_and_its_moments(study
     just above v_reg (stiction) and falls to F_d well above v_s (rel. 1e-9); it is zero
     at rest, odd in v, and its moments are r_i × F_i of the fenders' contact points (yaw
     b F_x, pitch Σ z_i F_x,i; rel. 1e-12).  The candidate's defaults differ from the
-    synthetic truth's stick–slip law (the issue's demand: another form, other parameters)."""
+    synthetic truth's stick–slip law (another form, other parameters)."""
     import types
 
     from mooredsim.diagnosis import effects as DE

@@ -132,7 +132,7 @@ def test_parametric_hull_matches_configured_block_coefficient_and_displacement(c
 
 def test_added_mass_rebuilt_from_kernel_matches_database_within_3_percent(coarse_db):
     """Ogilvie: A∞ − (1/ω)∫K sin ωt dt reproduces A(ω) within 3 % of max|A_ii| over T = 5–30 s
-    (the issue's limit is 5 %; measured 1.1 %, yaw, with the Ogilvie-consistent A∞ and the
+    (the required limit is 5 %; measured 1.1 %, yaw, with the Ogilvie-consistent A∞ and the
     power-law damping tail; 3.8 % in heave with Capytaine's finite-depth ω = ∞ value)."""
     cons = kernel_consistency(coarse_db, period_range_s=(5.0, 30.0))
     assert float(cons.max()) < 0.03, dict(zip(cons["dof"].values, cons.values))
@@ -480,7 +480,7 @@ def test_default_lid_threshold_lies_below_the_first_irregular_frequency(cfg):
 
 @pytest.mark.slow
 def test_default_mesh_within_2_percent_of_a_finer_mesh(cfg):
-    """The issue's convergence target: diagonal added mass and damping of sway, heave, roll
+    """The convergence target: diagonal added mass and damping of sway, heave, roll
     and pitch of the default mesh within 2 % (of each coefficient's largest value over the
     band) of the 90 × 18 graded mesh at T = 5, 7, 10, 14, 20 s (docs/hydro.md table)."""
     from mooredsim.hydro.convergence import radiation_at_periods, relative_differences

@@ -56,8 +56,8 @@ def ship_system(*, n_lines=9, n_fenders=5, mbl=6.0e5, pretension=4.0e4, hysteres
 
 
 def _reference_output_dataset(dt, motion, velocity, acc, tension, reaction, broken, x_eq, names, fnames, attrs):
-    """The output Dataset as ``run_system`` built it directly before the cached template
-    (commit 16763f5), kept as the reference."""
+    """The output Dataset as ``run_system`` built it directly, without the cached
+    template, kept as the reference."""
     from mooredsim.solver.radiation import DOFS
 
     t = np.arange(motion.shape[0]) * dt

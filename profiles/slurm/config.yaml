@@ -55,9 +55,9 @@ set-resources:
   catalog_forcing:              # one berthing hour's excitation, 3 seeds (3-h records): ~3 s CPU
     runtime: 10                 # with start-up (measured); one 17 MB netCDF file read by every
     mem_mb: 800                 # catalog_job; peak RSS ~0.3 GB measured
-  catalog_job:                  # one chunk: 4 configurations x 32 hours x 3 seeds = 384 3-h runs,
-    runtime: 60                 # ~71 ms CPU each all-in + ~4 s start-up (measured): ~0.5 min on
-    mem_mb: 2000                # one core; peak RSS 0.43 GB measured
+  catalog_job:                  # one chunk: 6 configurations x 32 hours x 3 seeds = 576 3-h runs,
+    runtime: 60                 # 25-55 ms CPU each all-in + a few s start-up: under 1 min on
+    mem_mb: 2000                # one core; peak RSS ~0.36 GB
 
 # Threads per rule.  The plugin asks SLURM for --cpus-per-task = threads (unless a rule
 # sets a cpus_per_task resource) and snakemake sets OMP_NUM_THREADS to them in the job.

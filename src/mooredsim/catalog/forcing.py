@@ -1,7 +1,7 @@
 """The excitation of each berthing hour, computed once for the whole catalog.
 
-Issue #4 asks that the excitation of an (hour, seed) be "computed once and shared by
-every configuration"; the excitation does not depend on the mooring (effects contract,
+The excitation of an (hour, seed) is computed once and shared by every
+configuration: it does not depend on the mooring (effects contract,
 :mod:`mooredsim.effects.base`: excitation effects read the waves, the wind, the hull
 and the hydrodynamic database only).  The workflow therefore has one
 ``catalog_forcing`` job per berthing hour that writes the summed excitation of every
@@ -31,7 +31,7 @@ File (one per hour, ``results/catalog/forcing/<hour_id>.nc``, 5.2 MB per seed of
 3-h record at dt 0.2 s: 0.5 GB for the 32 hours × 3 seeds of the full default).  It is
 kept, not a Snakemake ``temp()`` output: a temporary file regenerated for the one job
 that reruns after a catalog row is edited would make every other job that reads it
-rerun too ("input files updated by another job"), breaking the issue's rerun rule.
+rerun too ("input files updated by another job"): an edited row must rerun one job.
 variable ``excitation`` (seed, time, dof), N for Surge/Sway/Heave and N m for
 Roll/Pitch/Yaw about the CoG in the earth frame E (``docs/conventions.md``); ``time``
 on t = k dt/2 from the start of the ramp (s); attributes ``hour_id``, ``hour_index``,

@@ -254,7 +254,7 @@ def write_store(ds: xr.Dataset, path) -> None:
     :func:`mooredsim.io.atomic.atomic_path`: temporary sibling, moved into place when
     complete.  Bytes identical to ``to_zarr`` on the directory (tested); it skips the
     per-key round trips of zarr's asynchronous local store through its thread pool
-    (≈ 0.11 s of a job's 0.23 s write CPU, docs/catalog.md, speed session 6).
+    (about half of a job's store-write CPU).
     """
     import zarr
 
@@ -366,7 +366,7 @@ def catalog_summary(store_paths, *, protocol: str) -> dict:
     ``job_max_rss_mb_max`` from ``max_rss_mb`` (the process's true peak RSS, where
     Snakemake's ``benchmark:`` file sampled it every 0.5-30 s).  ``catalog_job`` carries
     no ``benchmark:`` directive: its psutil sampling cost the Snakemake controller about
-    half its CPU time (docs/catalog.md, speed session 3).
+    half its CPU time (docs/catalog.md, "Cost").
     """
     n_runs = n_failed = n_broken = 0
     configs: set[int] = set()

@@ -373,7 +373,7 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
 def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, by_label: dict, z, *,
                screen_evals: int, screen_seeds: int, max_evals_shape: int, user_modules,
                error_before) -> tuple[dict | None, dict]:
-    """Step 5 of :mod:`mooredsim.diagnosis.rank` (diagnosis 5): a screen, then the
+    """Step 5 of :mod:`mooredsim.diagnosis.rank`: a screen, then the
     winner's calibration, on the worker pool of the caller.
 
     1. **Screen**: each of ``ranking.contenders`` is calibrated in its strength alone

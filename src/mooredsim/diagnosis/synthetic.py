@@ -125,7 +125,7 @@ def scenarios(scale: float = 1.0) -> list[Scenario]:
                  {"free_long_waves": {"hm0_m": 0.08 * s, "tp_s": 80.0, "spread_deg": 20.0}}),
         Scenario("wind_npd_gusts", "wind_gusts",
                  {"wind": {"strength": 3.0 * s, "gusts": True, "spectrum": "npd"}}),
-        # named by the library's stick–slip candidate fender_stick_slip (diagnosis 5:
+        # named by the library's stick–slip candidate fender_stick_slip (a
         # Stribeck law at each fender, shared by rated reaction, other defaults), not by
         # the smoothed-Coulomb fender_friction, whose form cannot stick
         Scenario("stick_slip", "fender_stick_slip",

@@ -27,7 +27,7 @@ STATIC_OUT = 66
 #: sway shifts (m) of the Newton start, tried in order: the rest position first, then
 #: 1 cm each way.  At rest the hull can sit exactly on the fender faces (a gap of 0),
 #: a kink of the force where Newton stalls; a start just off it converges to the
-#: equilibrium (docs/catalog.md, speed session 7).
+#: equilibrium (docs/solver.md, "Speed: how the kernel is built").
 RETRY_SHIFTS = (0.0, -0.01, 0.01)
 
 
