@@ -3,8 +3,7 @@
 Snakemake's job-rate limiter (``--max-jobs-per-timespan``, default ``100/1s``) schedules
 one extra scheduling pass per timespan after every pass that had ready jobs, each from a
 new timer thread, and every finished job adds such a chain.  On the full default's
-catalog stage that was most of the controller's CPU (docs/catalog.md, "controller"
-section), so the profile lengthens the timespan.  These tests fail if the key is
+catalog stage that was most of the controller's CPU (docs/catalog.md, "Cost"), so the profile lengthens the timespan.  These tests fail if the key is
 dropped, malformed for Snakemake, shortened back to a busy loop, or made so tight that
 it would throttle the 2-core default run.
 """
