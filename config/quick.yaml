@@ -1,6 +1,6 @@
 # mooredsim quick overlay: a tiny version of the study case for a first run and for
-# end-to-end tests: every stage of the DAG, 32 jobs, 3 min 22 s on a 2-core machine busy with a test run.  Merged on top
-# of config.yaml:
+# end-to-end tests: every stage of the DAG, 37 jobs (`snakemake -n --configfile
+# config/quick.yaml`), 5-10 min on 2 cores.  Merged on top of config.yaml:
 #   snakemake <target> --cores 2 --configfile config/quick.yaml
 #   mooredsim check-config config/config.yaml config/quick.yaml
 # Every key is documented in config/README.md.

@@ -1,6 +1,8 @@
 # The report stage: a digest of every stage's headline numbers (results/summary/report.json
-# and a Markdown page in the HTML report).  The HTML report itself:
+# and a Markdown page in the HTML report).  The HTML report itself, after a run, with the
+# same config files as that run (the report reads the files of its results_dir):
 #   snakemake --report results/report.html
+#   snakemake --report results_quick/report.html --configfile config/quick.yaml
 
 REPORT_INPUTS = [p for p in ALL_TARGETS if p.endswith(".json") and p != summary("report")]
 
