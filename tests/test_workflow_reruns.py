@@ -82,8 +82,8 @@ import sys  # noqa: E402
 import pytest  # noqa: E402
 import yaml  # noqa: E402
 
-#: README's heading of the table of what a change reruns
-RERUN_TABLE_HEADING = "### What a change reruns"
+#: docs/workflow.md heading of the table of what a change reruns
+RERUN_TABLE_HEADING = "## What a change reruns"
 
 
 def _snakemake(workdir, *args, overlays=()):
@@ -132,7 +132,7 @@ def finished_quick_run(tmp_path_factory):
 def readme_rerun_table() -> list[tuple[str, dict, dict[str, int]]]:
     """(change, overlay, {rule: jobs}) of each row of README's table; ``…select`` in a
     cell stands for the rules listed under the table."""
-    text = (REPO / "README.md").read_text()
+    text = (REPO / "docs" / "workflow.md").read_text()
     section = text.split(RERUN_TABLE_HEADING, 1)[1].split("\n#", 1)[0]
     group = re.search(r"`…select` = (.*?)\.\n", section, re.S).group(1)
     select = _rules_cell(group)
