@@ -11,7 +11,7 @@ Equation of motion (Cummins 1962; the paper's Eq. 1), generalised coordinates
   position ``q_ref = (cog_rest_E, 0, 0, 0)`` at the hour's sea level.
 * ``μ = ∫₀ᵗ K(t − τ) q̇(τ) dτ`` is the radiation memory, either by direct convolution
   (:func:`memory_convolution`, trapezoid over the stored kernel, evaluated afresh at
-  every integrator stage — the stale-memory bug of WEC-Sim issue #1450) or by the
+  every integrator stage — the stale-memory bug reported to WEC-Sim as its GitHub issue 1450) or by the
   state-space realisation of each coupling, in real modal form
   (:func:`memory_modal`; dense ones, if any, :func:`memory_state_space`), or, with
   the verlet integrator, by the exact one-step map of those realisations
