@@ -45,6 +45,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from mooredsim._env import blas_single_thread
 
 log = logging.getLogger("mooredsim.catalog")
 
@@ -107,6 +108,7 @@ def excitation_dataset(cfg: dict, hydro, hour: dict, seeds, *, version: str = ""
     )
 
 
+@blas_single_thread
 def write_excitation(cfg: dict, hour: dict, hydro_path, out_path, *, version: str = "", log_path=None) -> None:
     """Workflow entry of ``catalog_forcing``: one hour's excitation file, atomically.
 

@@ -46,6 +46,7 @@ import xarray as xr
 
 from mooredsim.catalog.store import STORE_F_MAX_HZ, ChunkAccumulator, write_store
 from mooredsim.io.logs import Progress, setup_logging
+from mooredsim._env import blas_single_thread
 
 log = logging.getLogger("mooredsim.catalog")
 
@@ -585,6 +586,7 @@ def end_job_process() -> None:
     os._exit(0)
 
 
+@blas_single_thread
 def run_chunk_to_store(cfg: dict, rows: list, hours: list[dict], hydro_path, out_path, *,
                        members_path=None, log_path=None, version: str = "", forcing_paths=None,
                        forcing_index=None, forcing_version: str | None = None) -> None:

@@ -16,6 +16,7 @@ import xarray as xr
 
 from mooredsim.catalog import jobs
 from mooredsim.io.atomic import write_netcdf
+from mooredsim._env import blas_single_thread
 
 
 class RegenerateError(ValueError):
@@ -45,6 +46,7 @@ def find_row(cfg: dict, config_id: int) -> dict:
     return jobs._plain(rows.iloc[0].to_dict())
 
 
+@blas_single_thread
 def regenerate(cfg: dict, hydro, config_id: int, hour_id: str, seed: int) -> xr.Dataset:
     """The solver Dataset of run (``config_id``, ``hour_id``, ``seed``) under ``cfg``
     (a validated configuration) and the hydrodynamic database ``hydro`` (Dataset or path)."""

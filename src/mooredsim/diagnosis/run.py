@@ -39,6 +39,7 @@ from . import residuals as Z
 from . import signatures as SG
 from . import words as W
 from .calibrate import calibrate, error_of
+from mooredsim._env import blas_single_thread
 
 log = logging.getLogger("mooredsim")
 
@@ -541,6 +542,7 @@ def catalog_row_for(cfg: dict, config_id=None):
     return rows.iloc[0]
 
 
+@blas_single_thread
 def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnosis_cfg: dict | None = None,
                       ledger=None, summary_path=None, figures: bool = True, optimum_json=None,
                       workers: int = 1) -> dict:

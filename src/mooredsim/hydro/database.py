@@ -23,6 +23,7 @@ from mooredsim.hydro.retardation import (kernel_consistency, ogilvie_added_mass_
 from mooredsim.hydro.statespace import fit_coupling, symmetric_couplings
 from mooredsim.hydro.sweep import (finite_depth_wavenumber, first_irregular_frequency, solve_infinite_frequency,
                                    solve_sweep)
+from mooredsim._env import blas_single_thread
 
 LOG = logging.getLogger("mooredsim.hydro.database")
 
@@ -92,6 +93,7 @@ def build_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Datase
     return add_memory(sweep_database(cfg, log=log), cfg, log=log)
 
 
+@blas_single_thread(preload=("capytaine",))
 def sweep_database(cfg: dict, *, log: logging.Logger | None = None) -> xr.Dataset:
     """The Capytaine frequency–direction sweep of the configured hull, without K(t).
 
@@ -223,6 +225,7 @@ def sweep_options(hydro: dict, sb, g: float) -> tuple[float, float]:
     return omega_lid, kh
 
 
+@blas_single_thread(preload=("scipy.linalg",))
 def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = None) -> xr.Dataset:
     """Retardation functions and state-space fits on top of a sweep; the checked database.
 

@@ -11,7 +11,8 @@ on this machine (Capytaine 3.0, 2-core machine):
 - an interior lid (``body.lid_mesh``) removes the irregular frequencies (extended
   boundary-integral method, Capytaine's ``lid_mesh``);
 - the infinite-frequency added mass is solved separately with ω = ∞, **without** the lid
-  and with the default finite-depth Green function (the lid halves heave A∞ there);
+  (the lid halves heave A∞ there), with a deterministic Prony decomposition of the
+  finite-depth Green function (:mod:`mooredsim.hydro.green`; Capytaine's is random);
 - Kochin functions on ``theta`` ∈ [−Δθ, 2π + Δθ] for the far-field (Maruo 1960; Newman
   1967) mean drift, done in :mod:`mooredsim.hydro.database`.
 """
@@ -26,6 +27,7 @@ import xarray as xr
 
 from mooredsim import _env  # noqa: F401
 from mooredsim.io.logs import Progress
+from mooredsim._env import blas_single_thread
 
 LOG = logging.getLogger("mooredsim.hydro.sweep")
 
@@ -125,6 +127,7 @@ def _squeeze_part(part: xr.Dataset, depth: float) -> xr.Dataset:
     return part.assign_coords(coords)
 
 
+@blas_single_thread(preload=("capytaine",))
 def solve_sweep(body, omega, wave_direction, *, water_depth: float, rho: float, g: float,
                 kochin: bool = True, chunk: int = 8, log: logging.Logger | None = None,
                 diffraction: bool = True, body_no_lid=None, omega_lid: float = 0.0,
@@ -197,11 +200,19 @@ def solve_sweep(body, omega, wave_direction, *, water_depth: float, rho: float, 
     return ds
 
 
+@blas_single_thread(preload=("capytaine",))
 def solve_infinite_frequency(body_no_lid, *, water_depth: float, rho: float, g: float) -> xr.DataArray:
-    """Infinite-frequency added mass (kg, kg m, kg m²) with ω = ∞, no lid, default Green function."""
+    """Infinite-frequency added mass (kg, kg m, kg m²) with ω = ∞, no lid.
+
+    The Green function is Capytaine's Delhommeau with a deterministic Prony decomposition
+    (:mod:`mooredsim.hydro.green`): Capytaine's own one at ω = ∞ is drawn at random and
+    changed the heave A∞ of identical runs by up to 4.6 %.
+    """
     import capytaine as cpt
 
-    solver = cpt.BEMSolver(green_function=cpt.Delhommeau())
+    from mooredsim.hydro.green import DeterministicDelhommeau
+
+    solver = cpt.BEMSolver(green_function=DeterministicDelhommeau())
     coords = {"omega": [np.inf], "radiating_dof": list(body_no_lid.dofs), "water_depth": [float(water_depth)],
               "rho": [float(rho)], "g": [float(g)]}
     ds = solver.fill_dataset(xr.Dataset(coords=coords), body_no_lid, progress_bar=False, _check_wavelength=False)
