@@ -23,6 +23,8 @@ rule hydro_sweep:
         hydro=HYDRO_SWEEP,
         constants=config["constants"],
         version=VERSIONS.HYDRO,
+    # Capytaine's OpenMP threads (matrix assembly); the numbers do not depend on them and
+    # BLAS runs on one thread whatever this value (docs/hydro.md, "Determinism")
     threads: 2
     resources:
         mem_mb=1500,

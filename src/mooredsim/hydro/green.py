@@ -8,13 +8,13 @@ each attempt stretches the fitted range ``[-0.1, 20]`` by ``1 + 0.01 U``, ``U`` 
 an unseeded ``numpy.random.default_rng()``, and it keeps the first number of terms whose
 error passes 1e-4.  At ω = ∞ that is always the 3-term fit, whose mean-square error on a
 fine grid (3e-5 – 8e-5) depends on the draw; on the coarse hull of the quick case the
-heave A∞ of four identical runs spread over 3.01e7 – 3.15e7 kg (4.6 %), and all of them
-were 8–11 % below the converged value.
+heave A∞ of five identical runs spread over 3.01e7 – 3.24e7 kg (7 %), all of them 5–11 %
+below the converged value.
 
 :func:`infinite_frequency_prony` replaces that search by a deterministic one: the same
 function and range, fitted for every even number of terms 4 … 30 (Capytaine's range), each
 scored on one fixed fine grid; the fit of least error is kept (measured on the coarse hull:
-10 terms, error 4e-9; heave A∞ 3.39e7 kg, within 0.1 % of the 9- to 12-term fits).
+15 terms, error 2.8e-11; heave A∞ 3.392e7 kg, within 0.3 % of the 8- to 12-term fits).
 :class:`DeterministicDelhommeau` uses it at ω = ∞ (k h ≥ 1e5, Capytaine's own switch to the
 asymptotic function) and the fortran decomposition (deterministic) at finite frequencies.
 Method and measurements: docs/hydro.md, "Determinism".

@@ -206,7 +206,7 @@ def solve_infinite_frequency(body_no_lid, *, water_depth: float, rho: float, g: 
 
     The Green function is Capytaine's Delhommeau with a deterministic Prony decomposition
     (:mod:`mooredsim.hydro.green`): Capytaine's own one at ω = ∞ is drawn at random and
-    changed the heave A∞ of identical runs by up to 4.6 %.
+    changed the heave A∞ of identical runs by up to 7 %.
     """
     import capytaine as cpt
 
