@@ -148,7 +148,8 @@ def assert_datasets_identical(a: xr.Dataset, b: xr.Dataset, what: str, *, attrs:
         ka, kb = _comparable_attrs(a.attrs), _comparable_attrs(b.attrs)
         assert ka.keys() == kb.keys(), what
         for k in ka:
-            assert np.array_equal(np.asarray(ka[k]), np.asarray(kb[k])), (what, k)
+            x, y = np.asarray(ka[k]), np.asarray(kb[k])
+            assert np.array_equal(x, y, equal_nan=x.dtype.kind in "fc"), (what, k)
 
 
 @pytest.mark.slow
