@@ -231,13 +231,15 @@ class Prepared:
     records: dict | None = None  # hour_id -> {seed: baseline record}, for the BHA
 
 
+@blas_single_thread
 def prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_modules=(), workers: int = 1) -> Prepared:
     """Baseline features over seeds, noise floor, null residuals and candidate signatures.
 
     ``user_modules`` (``simulation.user_effect_modules``) are imported first, so that
     the effects and candidates they register take part.  ``workers`` > 1 runs the model
     runs on that many processes (:func:`mooredsim.diagnosis.signatures.worker_pool`;
-    the same numbers bit for bit).
+    the same numbers bit for bit).  BLAS runs on one thread inside (docs/diagnosis.md,
+    "Determinism").
     """
     with SG.worker_pool(setup, workers):
         return _prepare(setup, library=library, candidate_names=candidate_names, user_modules=user_modules)
@@ -262,6 +264,7 @@ def _prepare(setup: SG.Setup, *, library=None, candidate_names=None, user_module
     return Prepared(base, sigma, null, S, used, records)
 
 
+@blas_single_thread
 def diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha: float = 0.01, do_calibrate: bool = True,
              max_evals: int = 8, max_evals_shape: int = 12, library=None, candidate_names=None, user_modules=(), hour_events=None,
              baseline_label: str = "baseline", prepared: Prepared | None = None,
@@ -280,7 +283,8 @@ def diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha: float = 0.01, do
     ``workers`` > 1 runs the model runs (baseline, signatures, calibration evaluations,
     the tie-break's calibrations) on that many processes
     (:func:`mooredsim.diagnosis.signatures.worker_pool`); the result is bit-identical
-    to the serial one."""
+    to the serial one.  BLAS runs on one thread inside, whatever the caller's thread
+    count (docs/diagnosis.md, "Determinism")."""
     st = settings({"separation": separation, "tie_break": tie_break})
     with SG.worker_pool(setup, workers):
         return _diagnose(setup, measured, alpha=alpha, do_calibrate=do_calibrate, max_evals=max_evals,

@@ -288,8 +288,19 @@ _POOL: dict = {}
 _WORKER_HYDRO: list = []
 
 
+#: the BLAS limit of a worker process, held for its lifetime (:func:`_init_worker`)
+_WORKER_BLAS: list = []
+
+
 def _init_worker(hydro) -> None:
+    """Worker initializer: the shared database, and every BLAS library on one thread for
+    the worker's lifetime (a forked worker inherits the parent's limit, a spawned one
+    would start with the ``OPENBLAS_NUM_THREADS`` Snakemake gives the rule: its
+    ``threads``)."""
+    from mooredsim._env import single_thread_blas
+
     _WORKER_HYDRO[:] = [hydro]
+    _WORKER_BLAS[:] = [single_thread_blas(preload=("scipy.linalg",))]
 
 
 def _worker_task(light: Setup, hour, seed, effects, sensor_cfg, user_modules, keep_record):
@@ -307,8 +318,9 @@ def worker_pool(setup: Setup, workers: int):
     signature runs, the baseline and every calibration evaluation.  Each run is a pure
     function of (config, effects, hour, seed) — the wave realisation and the sensor
     noise come from seeded streams (conventions) and the numba kernels are
-    deterministic — and the results are assembled in the serial order, so the numbers
-    are bit-identical to ``workers = 1`` (tested).  Workers are forked (POSIX
+    deterministic — and the results are assembled in the serial (submission) order,
+    never in completion order, and every worker's BLAS runs on one thread
+    (:func:`_init_worker`), so the numbers are bit-identical to ``workers = 1`` (tested).  Workers are forked (POSIX
     ``fork`` context: the database and the compiled kernels are inherited, not
     pickled; ``spawn`` where fork does not exist, the database then pickled once per
     worker); a task carries the small rest of the setup (config, hour, effects).
