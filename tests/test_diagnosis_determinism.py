@@ -81,11 +81,12 @@ def test_diagnosis_is_bit_identical_with_one_or_two_workers_and_blas_threads(tin
     seeds' features, and so σ, the signatures, the calibration's evaluations, would be
     permuted), a worker whose model run depends on the process that runs it (state left
     by an earlier task, an unseeded stream, a numba kernel compiled differently), a
-    reduction whose order follows the partitioning, and a BLAS/LAPACK call (the ranking's
-    least squares, the bands' eigenproblem) whose last bits follow the process's thread
-    count.  Compared: the in-memory features, residuals and signatures exactly, and every
-    written output (JSON and CSV text byte for byte without the timestamps, netCDF with
-    xarray ``identical``)."""
+    reduction whose order follows the partitioning, and a BLAS/LAPACK call (the bands'
+    eigenproblem, the solver's state-space realisation, the ranking's projections) whose
+    last bits follow the process's thread count.  Compared: the in-memory features,
+    residuals and signatures exactly, and every written output (JSON and CSV text byte
+    for byte without the timestamps, netCDF with xarray ``identical``).  A gatherer in
+    completion order was measured to fail it (the signatures differ)."""
     with threadpool_limits(limits=1, user_api="blas"):
         d1 = _run(tiny, 1, tmp_path / "w1")
     with threadpool_limits(limits=2, user_api="blas"):
