@@ -32,6 +32,8 @@ rule hydro_sweep:
         hydro=HYDRO_SWEEP,
         constants=config["constants"],
         version=VERSIONS.HYDRO,
+    # Capytaine's OpenMP threads (matrix assembly); the numbers do not depend on them and
+    # BLAS runs on one thread whatever this value (docs/hydro.md, "Determinism")
     threads: 2
     resources:
         # caissons: dense 3,000-3,500-panel matrices (S, K, the system and its LU, complex)
