@@ -80,9 +80,11 @@ hydro:
     taper: cosine            # taper shape over the last 25 % of the memory
     tail: power_law          # B above the mesh limit -> fitted algebraic tail before the transform (docs/hydro.md)
     added_mass_inf: ogilvie  # A_inf consistent with A(omega) and K(t); panel: Capytaine's omega = inf value
-  state_space:
-    max_order: 10
-    r2_min: 0.99             # fits reach it at orders 3-7 (a 0.95 target left 6-22 % RMS error in K(t))
+  state_space:                # frequency-domain fit of B + i w (A - A_inf), passive 6x6 (docs/hydro.md)
+    max_order: 16              # states per coupling at most (the fits use 4-14 on the study hull)
+    impedance_error_max: 0.01  # RAO error ~ impedance error: 1 % of the 3 % RAO target
+    damping_error_max: 0.02    # of max B_ii: keeps the roll decrement within ~ 5 %
+    passivity_eig_min: 0.0     # realised damping matrix positive semidefinite at every omega
 
 simulation:
   duration_s: 10800.0        # 3 h, Section 2.3.1

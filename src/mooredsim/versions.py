@@ -6,7 +6,7 @@ strings reruns exactly the jobs whose results it changes.  Bump a version when a
 change alters numbers (physics, numerics, defaults); do not bump it for refactors.
 """
 
-HYDRO = "3"  # hull mesh, Capytaine sweep, retardation functions (damping tail, Ogilvie A_inf), state-space fits (LS residues, passivity)
+HYDRO = "4"  # state-space radiation by passive frequency-domain vector fitting since 4; hull mesh, Capytaine sweep, retardation functions (damping tail, Ogilvie A_inf), state-space fits (LS residues, passivity)
 FORCING = "1"  # spectra, FFT synthesis, drift, wind, long waves
 SOLVER = "6"  # Cummins integrator (verlet default since 3), lines, fenders, effects (inline fender tanh since 4; static equilibrium by compiled Newton since 5, retried 1 cm off a fender-face kink since 6)
 ANALYSIS = "1"  # crossings, PDFs, spectra, skill metrics

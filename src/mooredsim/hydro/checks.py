@@ -18,7 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import xarray as xr
 
-from mooredsim.hydro.statespace import PASSIVITY_TOLERANCE, frequency_response, pole_frequencies
+from mooredsim.hydro.statespace import frequency_response
+
+#: smallest scaled eigenvalue of the realised damping matrix accepted on load (round-off)
+PASSIVITY_TOLERANCE = 1.0e-6
 
 LOG = logging.getLogger("mooredsim.hydro.checks")
 
@@ -129,10 +132,17 @@ def check_database(ds: xr.Dataset, *, r2_min: float | None = None) -> list[Findi
 
 
 def _check_state_space(ds, out, r2_min):
+    """Stability of every realisation and passivity of the 6×6 realised damping
+    ``Re Ĥ(iω)`` (its smallest eigenvalue scaled by ``diag(1/√max B_ii)`` ≥
+    −:data:`PASSIVITY_TOLERANCE` on the dense grid of
+    :func:`mooredsim.hydro.vectorfit.passivity_frequencies`, ω = 0 to 10³ ω_max)."""
+    from mooredsim.hydro.vectorfit import passivity_frequencies, smallest_scaled_eigenvalue
+
     dofs = list(ds["radiating_dof"].values)
     om = ds["omega"].values
-    om = om[om <= float(ds.attrs.get("omega_cut_kernel", np.inf))]
-    for c in range(ds.sizes["coupling"]):
+    n_c = ds.sizes["coupling"]
+    real = []
+    for c in range(n_c):
         n = int(ds["ss_order"].values[c])
         i, j = int(ds["ss_radiating"].values[c]), int(ds["ss_influenced"].values[c])
         name = f"{dofs[i]}→{dofs[j]}"
@@ -140,23 +150,33 @@ def _check_state_space(ds, out, r2_min):
         Bv = ds["ss_B"].values[c, :n]
         Cv = ds["ss_C"].values[c, :n]
         D = float(ds["ss_D"].values[c])
-        if not np.all(np.isfinite(A)):
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(Bv)) and np.all(np.isfinite(Cv))):
             out.append(Finding("error", f"state-space fit {name}: non-finite matrix"))
-            continue
+            return
         lam = np.linalg.eigvals(A) if n else np.array([])
         if n and np.max(lam.real) >= 0:
             out.append(Finding("error", f"state-space fit {name} unstable: eigenvalue {lam[np.argmax(lam.real)]:.4g}"))
-        r2 = float(ds["ss_r2"].values[c])
-        if r2_min is not None and r2 < r2_min:
-            out.append(Finding("warning", f"state-space fit {name}: R² = {r2:.3f} < {r2_min}"))
-        if i == j and n:
-            w = np.union1d(om, pole_frequencies(A)[pole_frequencies(A) <= om.max()]) if len(om) else om
-            H = frequency_response(A, Bv, Cv, D, w)
-            bmax = float(ds["radiation_damping"].sel(radiating_dof=dofs[i], influenced_dof=dofs[i]).max())
-            bad = np.nonzero(H.real < -PASSIVITY_TOLERANCE * bmax)[0]
-            if len(bad):
-                out.append(Finding("warning", f"state-space fit {name} not passive: Re H = {H.real[bad[0]]:.4g} at "
-                                              f"omega = {w[bad[0]]:.4f} rad/s ({len(bad)} frequencies)"))
+            return
+        if r2_min is not None and "ss_r2" in ds and float(ds["ss_r2"].values[c]) < r2_min:
+            out.append(Finding("warning", f"state-space fit {name}: R² = {float(ds['ss_r2'].values[c]):.3f} < {r2_min}"))
+        real.append((i, j, A, Bv, Cv, D, lam))
+    Bd = ds["radiation_damping"]
+    bmax = np.array([float(Bd.sel(radiating_dof=d, influenced_dof=d).max()) for d in dofs])
+    if not np.all(bmax > 0):
+        return
+    grid = passivity_frequencies(float(om.max()), [r[6] for r in real])
+    R = np.zeros((len(grid), 6, 6))
+    for i, j, A, Bv, Cv, D, _ in real:
+        h = frequency_response(A, Bv, Cv, D, grid).real
+        R[:, j, i] += h
+        if i != j and not any(r[0] == j and r[1] == i for r in real):
+            R[:, i, j] += h  # stored once, applied both ways (reciprocity)
+    R = 0.5 * (R + np.transpose(R, (0, 2, 1)))
+    lam, _ = smallest_scaled_eigenvalue(R, bmax)
+    k = int(np.argmin(lam))
+    if lam[k] < -PASSIVITY_TOLERANCE:
+        out.append(Finding("error", f"state-space radiation not passive: smallest scaled eigenvalue of the realised "
+                                    f"damping matrix {lam[k]:.3g} at omega = {grid[k]:.4g} rad/s"))
 
 
 def raise_on_errors(findings: list[Finding], *, source: str = "database", log: logging.Logger | None = None) -> None:

@@ -16,11 +16,12 @@ import xarray as xr
 
 from mooredsim import _env  # noqa: F401
 from mooredsim.conventions import DOFS
-from mooredsim.hydro.checks import UNITS, check_database, raise_on_errors
+from mooredsim.hydro.checks import UNITS, DatabaseError, check_database, raise_on_errors
 from mooredsim.hydro.hull import build_ship_body
 from mooredsim.hydro.retardation import (kernel_consistency, ogilvie_added_mass_inf, power_law_tail,
                                          retardation_kernel)
-from mooredsim.hydro.statespace import fit_coupling, symmetric_couplings
+from mooredsim.hydro.statespace import symmetric_couplings
+from mooredsim.hydro.vectorfit import fit_radiation, impedance, to_state_space
 from mooredsim.hydro.sweep import (finite_depth_wavenumber, first_irregular_frequency, solve_infinite_frequency,
                                    solve_sweep)
 
@@ -246,7 +247,8 @@ def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = Non
     if "added_mass_inf_panel" in ds:  # a database rebuilt: start again from the panel model's A∞
         ds["added_mass_inf"] = ds["added_mass_inf_panel"].copy()
     for v in ("retardation_kernel", "ss_A", "ss_B", "ss_C", "ss_D", "ss_order", "ss_r2", "ss_radiating",
-              "ss_influenced", "added_mass_inf_panel", "kernel_tail_exponent"):
+              "ss_influenced", "ss_impedance_error", "ss_damping_error", "ss_impedance_error_omega",
+              "ss_damping_error_omega", "added_mass_inf_panel", "kernel_tail_exponent"):
         if v in ds:
             ds = ds.drop_vars(v)
     ds = ds.drop_dims([d for d in ("time_lag", "coupling", "ss_row", "ss_col") if d in ds.dims])
@@ -298,44 +300,137 @@ def add_memory(sweep: xr.Dataset, cfg: dict, *, log: logging.Logger | None = Non
     ds.attrs["kernel_consistency_max"] = float(cons.max())
     ds.attrs["kernel_consistency_dof"] = str(cons["dof"].values[int(np.argmax(cons.values))])
     ds.attrs["run_time_s"] = float(ds.attrs.get("sweep_time_s", 0.0)) + time.perf_counter() - t0
-    raise_on_errors(check_database(ds, r2_min=float(hydro["state_space"]["r2_min"])), source="built database", log=log)
+    raise_on_errors(check_database(ds), source="built database", log=log)
     log.info("database built in %.1f s; largest A–K inconsistency %.3f (%s)", ds.attrs["run_time_s"],
              ds.attrs["kernel_consistency_max"], ds.attrs["kernel_consistency_dof"])
     return ds
 
 
+def radiation_fit_data(ds: xr.Dataset):
+    """Target of the state-space fit from a database with ``retardation_kernel``.
+
+    Returns ``(omega, H, Z, Bmax, band, omega_tail, H_tail)``: ω = 0, the database
+    frequencies up to ``omega_mesh_limit`` and 3 points in each interval between them
+    (A and B by cubic splines) (rad/s); ``H = B + iω(A − A∞)`` (H = 0 at
+    ω = 0: B(0) = 0); ``Z = −ω²(M + A) − iωB + C``; ``Bmax`` the largest B_ii there;
+    ``band`` the frequencies of wave periods ≤ 30 s where the criteria are judged;
+    beyond the mesh limit up to twice the last frequency, the transform of the stored
+    kernel ``∫K(t) e^{−iωt} dt`` (trapezoid), the high-frequency behaviour the
+    convolution path has.
+    """
+    om = ds["omega"].values.astype(float)
+    lim = min(float(ds.attrs.get("omega_mesh_limit", np.inf)), float(om[-1]))
+    sel = om <= lim
+    mat = ("omega", "influenced_dof", "radiating_dof")
+    A = ds["added_mass"].transpose(*mat).values[sel].astype(float)
+    B = ds["radiation_damping"].transpose(*mat).values[sel].astype(float)
+    M = ds["inertia_matrix"].transpose("influenced_dof", "radiating_dof").values.astype(float)
+    C = ds["hydrostatic_stiffness"].transpose("influenced_dof", "radiating_dof").values.astype(float)
+    Ainf = ds["added_mass_inf"].transpose("influenced_dof", "radiating_dof").values.astype(float)
+    # the database frequencies and 3 points in each interval (cubic splines of A and B):
+    # a lightly damped resonance (roll) falls between database frequencies
+    from scipy.interpolate import CubicSpline
+
+    wd = om[sel]
+    w = np.unique(np.concatenate([wd] + [np.linspace(a, b, 5)[1:-1] for a, b in zip(wd[:-1], wd[1:])]))
+    A = CubicSpline(wd, A, axis=0)(w)
+    B = CubicSpline(wd, B, axis=0)(w)
+    omega = np.concatenate([[0.0], w])
+    H = np.concatenate([np.zeros((1, 6, 6), complex), B + 1j * w[:, None, None] * (A - Ainf[None])])
+    Z = impedance(w, M, A, B, C)
+    Z = np.concatenate([impedance(np.zeros(1), M, A[:1], np.zeros((1, 6, 6)), C), Z])
+    Bmax = np.array([B[:, k, k].max() for k in range(6)])
+    band = omega >= 2 * np.pi / 30.0
+    K = ds["retardation_kernel"].transpose("time_lag", "influenced_dof", "radiating_dof").values.astype(float)
+    tl = ds["time_lag"].values.astype(float)
+    wq = np.full(tl.size, tl[1] - tl[0])
+    wq[0] *= 0.5
+    wq[-1] *= 0.5
+    omega_tail = np.linspace(lim, 2.0 * om[-1], 31)[1:]
+    H_tail = np.einsum("wt,tij->wij", np.exp(-1j * np.outer(omega_tail, tl)) * wq[None], K)
+    return omega, H, Z, Bmax, band, omega_tail, H_tail
+
+
 def _add_state_space(ds: xr.Dataset, hydro: dict, log) -> None:
-    """Fit every non-zero coupling (i ≤ j) of K(t); store padded matrices (see the file format)."""
+    """Fit every non-zero coupling (i ≤ j) in the frequency domain, passive as a 6×6
+    system (:mod:`mooredsim.hydro.vectorfit`); store padded matrices (see the file
+    format) and the fit report; raise :class:`DatabaseError` naming the worst coupling
+    and frequency of each criterion not met."""
+    from mooredsim.hydro.statespace import impulse_response, r_squared
+
     ss = hydro["state_space"]
-    max_order, r2_min = int(ss["max_order"]), float(ss["r2_min"])
+    max_order = int(ss["max_order"])
+    ez_max, eb_max = float(ss["impedance_error_max"]), float(ss["damping_error_max"])
+    eig_min = float(ss["passivity_eig_min"])
     K = ds["retardation_kernel"].values
     t = ds["time_lag"].values
     pairs = symmetric_couplings(K, ds["radiating_dof"].values)
+    omega, H, Z, Bmax, band, om_t, H_t = radiation_fit_data(ds)
+    res = fit_radiation(omega, H, Z, Bmax, pairs, max_order=max_order, impedance_error_max=ez_max,
+                        damping_error_max=eb_max, band=band, omega_tail=om_t, H_tail=H_t, log=log)
     n = len(pairs)
-    sA = np.zeros((n, max_order, max_order))
-    sB = np.zeros((n, max_order))
-    sC = np.zeros((n, max_order))
+    width = max([res["order"][p] for p in pairs] + [1])
+    sA = np.zeros((n, width, width))
+    sB = np.zeros((n, width))
+    sC = np.zeros((n, width))
     sD = np.zeros(n)
     order = np.zeros(n, dtype=int)
     r2 = np.zeros(n)
-    for c, (i, j) in enumerate(pairs):
-        f = fit_coupling(t, K[:, i, j], max_order=max_order, r2_min=r2_min, passive=(i == j),
-                         omega_max=float(ds["omega"].values[-1]))
-        o = f["order"]
-        sA[c, :o, :o], sB[c, :o], sC[c, :o], sD[c] = f["A"], f["B"], f["C"], f["D"]
-        order[c], r2[c] = o, f["r2"]
+    ez = np.zeros(n)
+    eb = np.zeros(n)
+    ez_w = np.zeros(n)
+    eb_w = np.zeros(n)
+    stable = np.zeros(n, bool)
+    for c, p in enumerate(pairs):
+        Am, Bm, Cm = to_state_space(*res["fits"][p])
+        o = Am.shape[0]
+        sA[c, :o, :o], sB[c, :o], sC[c, :o] = Am, Bm, Cm
+        order[c] = o
+        r2[c] = r_squared(K[:, p[0], p[1]], impulse_response(Am, Bm, Cm, t))
+        ez[c], eb[c] = res["eZ"][p].max(), res["eB"][p].max()
+        ez_w[c], eb_w[c] = omega[int(np.argmax(res["eZ"][p]))], omega[int(np.argmax(res["eB"][p]))]
+        stable[c] = bool(np.max(np.linalg.eigvals(Am).real) < 0)
     ds["ss_A"] = (("coupling", "ss_row", "ss_col"), sA, {"units": "1/s"})
     ds["ss_B"] = (("coupling", "ss_row"), sB, {"units": "1 (scaled)"})
     ds["ss_C"] = (("coupling", "ss_row"), sC, {"units": "K units (scaled)"})
     ds["ss_D"] = (("coupling",), sD, {"units": "kg/s | kg m/s | kg m2/s"})
     ds["ss_order"] = (("coupling",), order, {"units": "1"})
-    ds["ss_r2"] = (("coupling",), r2, {"units": "1"})
+    ds["ss_r2"] = (("coupling",), r2, {"units": "1", "long_name": "R2 of the impulse response against K(t)"})
+    ds["ss_impedance_error"] = (("coupling",), ez, {"units": "1", "long_name": "max over the band of "
+                                "omega |H_fit - H| / sqrt(|Z_ii| |Z_jj|)"})
+    ds["ss_damping_error"] = (("coupling",), eb, {"units": "1", "long_name": "max over the band of "
+                              "|B_fit - B| / sqrt(max B_ii max B_jj)"})
+    ds["ss_impedance_error_omega"] = (("coupling",), ez_w, {"units": "rad/s"})
+    ds["ss_damping_error_omega"] = (("coupling",), eb_w, {"units": "rad/s"})
     ds["ss_radiating"] = (("coupling",), np.array([p[0] for p in pairs], dtype=int), {"units": "1"})
     ds["ss_influenced"] = (("coupling",), np.array([p[1] for p in pairs], dtype=int), {"units": "1"})
     dofs = ds["radiating_dof"].values
-    ds.coords["coupling"] = ("coupling", [f"{dofs[i]}-{dofs[j]}" for i, j in pairs])  # in place: ds is the caller's
-    log.info("state-space fits: %s", ", ".join(f"{dofs[i]}-{dofs[j]} n={o} R2={r:.3f}"
-                                               for (i, j), o, r in zip(pairs, order, r2)))
+    names = [f"{dofs[i]}-{dofs[j]}" for i, j in pairs]
+    ds.coords["coupling"] = ("coupling", names)  # in place: ds is the caller's
+    ds.attrs.update(ss_method="vector_fitting_passive", ss_passivity_min_eig=res["min_eig"],
+                    ss_passivity_min_eig_omega=res["omega_min_eig"], ss_passivity_constraints=int(res["constraints"]))
+    log.info("state-space fits (vector fitting, %d passivity constraints): %s", res["constraints"],
+             ", ".join(f"{nm} n={o} eZ={a:.4f}@{wa:.3f} eB={b:.4f}@{wb:.3f}"
+                       for nm, o, a, wa, b, wb in zip(names, order, ez, ez_w, eb, eb_w)))
+    log.info("realised damping matrix: smallest scaled eigenvalue %.3g at omega = %.4g rad/s (total states %d)",
+             res["min_eig"], res["omega_min_eig"], int(order.sum()))
+    msgs = []
+    k = int(np.argmax(ez))
+    if ez[k] > ez_max:
+        msgs.append(f"impedance-relative error {ez[k]:.4f} > hydro.state_space.impedance_error_max {ez_max} "
+                    f"in coupling {names[k]} at omega = {ez_w[k]:.4f} rad/s")
+    k = int(np.argmax(eb))
+    if eb[k] > eb_max:
+        msgs.append(f"damping error {eb[k]:.4f} > hydro.state_space.damping_error_max {eb_max} "
+                    f"in coupling {names[k]} at omega = {eb_w[k]:.4f} rad/s")
+    if res["min_eig"] < eig_min:
+        msgs.append(f"not passive: smallest scaled eigenvalue of the realised damping {res['min_eig']:.3g} < "
+                    f"hydro.state_space.passivity_eig_min {eig_min} at omega = {res['omega_min_eig']:.4g} rad/s")
+    if not stable.all():
+        k = int(np.nonzero(~stable)[0][0])
+        msgs.append(f"unstable realisation of coupling {names[k]}")
+    if msgs:
+        raise DatabaseError("state-space radiation fit: " + "; ".join(msgs))
 
 
 def save_database(ds: xr.Dataset, path) -> None:

@@ -68,6 +68,9 @@ def summary_file(database: str, output: str, *, log_file: str | None = None) -> 
         "kernel_consistency_dof": str(ds.attrs["kernel_consistency_dof"]),
         "omega_mesh_limit_rad_s": float(ds.attrs["omega_mesh_limit"]),
         "state_space_min_r2": float(ds["ss_r2"].min()), "state_space_max_order": int(ds["ss_order"].max()),
+        "state_space_max_impedance_error": float(ds["ss_impedance_error"].max()),
+        "state_space_max_damping_error": float(ds["ss_damping_error"].max()),
+        "state_space_passivity_min_eig": float(ds.attrs["ss_passivity_min_eig"]),
         # radiation states of the time-domain solver: an off-diagonal fit runs twice (K_ij = K_ji)
         "state_space_solver_states": int(order.sum() + order[off].sum()),
         "added_mass_inf_source": str(ds.attrs.get("added_mass_inf_source", "panel")),
