@@ -84,7 +84,7 @@ hydro:
     max_order: 16              # states per coupling at most (the fits use 4-14 on the study hull)
     impedance_error_max: 0.01  # RAO error ~ impedance error: 1 % of the 3 % RAO target
     damping_error_max: 0.02    # of max B_ii: keeps the roll decrement within ~ 5 %
-    passivity_eig_min: 0.0     # realised damping matrix positive semidefinite at every omega
+    passivity_eig_min: -1.0e-9 # realised damping matrix positive semidefinite at every omega (round-off: B(0) = 0 exactly)
 
 simulation:
   duration_s: 10800.0        # 3 h, Section 2.3.1

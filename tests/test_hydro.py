@@ -155,68 +155,13 @@ def test_natural_periods_in_ropax_ranges(coarse_db):
     assert 12.0 <= tn["Roll"] <= 20.0
 
 
-def test_state_space_fits_reach_r2_min_are_stable_passive_and_within_the_state_budget(coarse_db, cfg):
-    """Every fitted coupling: R² ≥ ``hydro.state_space.r2_min`` (0.99) against K(t)
-    (recomputed here), eigenvalues in Re < 0; every diagonal fit passive, Re Ĥ(iω) ≥ −1 % of
-    max B_ii on a grid 0.001–6 rad/s 20× denser than the database's (a radiating body only
-    absorbs energy); and no more radiation states in the solver (off-diagonal fits count
-    twice) than the 76 of the default database before this fit method.  Measured on this
-    database: R² ≥ 0.9916, 71 states; the former Hankel-only fits had 4 non-passive
-    diagonals (Re Ĥ < 0 at 0.04 and 2.09 rad/s) and 90 states."""
-    from mooredsim.hydro.statespace import frequency_response
-
+def test_state_space_couplings_are_the_twelve_of_a_symmetric_hull(coarse_db):
+    """The fitted couplings are exactly the non-zero ones of a port/starboard symmetric
+    hull; the fit criteria, stability and passivity are tested in tests/test_radiation_fit.py."""
     ds = coarse_db
-    t = ds["time_lag"].values
-    dofs = list(ds["radiating_dof"].values)
-    r2_min = float(cfg["hydro"]["state_space"]["r2_min"])
-    assert ds.sizes["coupling"] == 12  # 11 13 15 22 24 26 33 35 44 46 55 66 (symmetric hull)
+    assert ds.sizes["coupling"] == 12  # 11 13 15 22 24 26 33 35 44 46 55 66
     pairs = {(int(i), int(j)) for i, j in zip(ds["ss_radiating"].values, ds["ss_influenced"].values)}
     assert pairs == {(0, 0), (0, 2), (0, 4), (1, 1), (1, 3), (1, 5), (2, 2), (2, 4), (3, 3), (3, 5), (4, 4), (5, 5)}
-    dense = np.linspace(0.001, 6.0, 20 * ds.sizes["omega"])
-    states = 0
-    for c in range(ds.sizes["coupling"]):
-        n = int(ds["ss_order"][c])
-        A = ds["ss_A"].values[c, :n, :n]
-        Bv, Cv = ds["ss_B"].values[c, :n], ds["ss_C"].values[c, :n]
-        i, j = int(ds["ss_radiating"][c]), int(ds["ss_influenced"][c])
-        states += n if i == j else 2 * n
-        K = ds["retardation_kernel"].sel(radiating_dof=dofs[i], influenced_dof=dofs[j]).values
-        assert r_squared(K, impulse_response(A, Bv, Cv, t)) >= r2_min, f"{dofs[i]}-{dofs[j]}"
-        assert np.max(np.linalg.eigvals(A).real) < 0, f"{dofs[i]}-{dofs[j]}"
-        if i == j:
-            bmax = float(ds["radiation_damping"].sel(radiating_dof=dofs[i], influenced_dof=dofs[i]).max())
-            re = frequency_response(A, Bv, Cv, 0.0, dense).real
-            assert re.min() >= -0.01 * bmax, (dofs[i], float(dense[np.argmin(re)]), float(re.min() / bmax))
-    assert states <= 76, states
-    assert not [f for f in check_database(ds, r2_min=r2_min) if "state-space" in f.message]
-
-
-def test_passive_fit_of_a_kernel_whose_least_squares_fit_is_not_passive():
-    """B(ω) ≥ 0 with B(0) = 0: a damped cosine (α 0.4, β 0.6 rad/s) minus a slow exponential
-    (α 0.02 rad/s) whose DC gain cancels it (closed-form cosine transforms, Ogilvie 1964),
-    K(t) over the 90-s memory, tapered.  At order 4 the unconstrained least-squares
-    residues give Re Ĥ down to −2.4 % of max B (measured), beyond the check's −1 %; the
-    constrained fit (Gustavsen & Semlyen 2001 residue perturbation, solved as LSI) has
-    Re Ĥ ≥ −1e-6 max B on a grid 10× denser than the one it was constrained on, and its
-    R² is within 0.002 of the unconstrained one."""
-    from mooredsim.hydro.retardation import retardation_kernel
-    from mooredsim.hydro.statespace import fit_coupling, frequency_response
-
-    om = np.linspace(0.04, 3.0, 75)
-    al1, be1, al2 = 0.4, 0.6, 0.02
-    a2 = al2 * al1 / (al1 ** 2 + be1 ** 2)
-    B = 0.5 * (al1 / (al1 ** 2 + (om - be1) ** 2) + al1 / (al1 ** 2 + (om + be1) ** 2)) - a2 * al2 / (al2 ** 2 + om ** 2)
-    assert B.min() >= 0
-    t, K = retardation_kernel(om, B, memory_s=90.0, dt_s=0.2, omega_cut=om[-1])
-    dense = np.concatenate([[0.0], np.geomspace(1e-4, 12.0, 4000)])
-    free = fit_coupling(t, K, max_order=4, r2_min=1.1)
-    pas = fit_coupling(t, K, max_order=4, r2_min=1.1, passive=True, omega_max=om[-1])
-    assert free["order"] == pas["order"] == 4
-    re_free = frequency_response(free["A"], free["B"], free["C"], 0.0, dense).real
-    re_pas = frequency_response(pas["A"], pas["B"], pas["C"], 0.0, dense).real
-    assert re_free.min() < -0.01 * B.max()  # the problem exists
-    assert re_pas.min() >= -1e-6 * B.max()
-    assert pas["r2"] >= free["r2"] - 0.002
 
 
 def test_least_squares_inequality_matches_the_kkt_solution():

@@ -49,10 +49,14 @@ def test_vector_fit_recovers_an_exact_rational_function():
     w = np.linspace(0.02, 3.0, 60)
     f = vf.evaluate(1j * w, poles, coef)
     p = vf.vector_fit(1j * w, f, np.ones(w.size), 3)
-    c = vf.residues(1j * w, f, np.ones(w.size), p)
+    c = vf.residues(1j * w, f, np.ones(w.size), p, zero_dc=False)
     assert np.max(np.abs(vf.evaluate(1j * w, p, c) - f)) < 1e-8 * np.max(np.abs(f))
     cplx = np.sort_complex(p[p.imag > 0])
     assert np.allclose(cplx, np.sort_complex(poles[:2]), rtol=1e-6)
+    # the default residues keep Ĥ(0) = 0 (B(0) = 0) exactly, at the price of the fit
+    c0 = vf.residues(1j * w, f, np.ones(w.size), p)
+    assert abs(vf.evaluate(np.zeros(1), p, c0)[0]) < 1e-12 * np.max(np.abs(f))
+    assert abs(vf.evaluate(np.zeros(1), p, c)[0]) > 0.1 * np.max(np.abs(f))
 
 
 def test_state_space_block_form_has_the_pole_residue_response():
@@ -86,7 +90,7 @@ def test_passivity_enforcement_makes_a_non_passive_6x6_fit_passive():
     assert lam0.min() < -0.05
     out, n_con = vf.enforce_passivity(s, F, {q: np.ones(w.size) for q in pairs}, fits, pairs, Bmax)
     lam, _ = vf.smallest_scaled_eigenvalue(vf.realised_damping(grid, pairs, out), Bmax)
-    assert lam.min() >= 0.0 and n_con > 0
+    assert lam.min() >= -1e-12 and n_con > 0  # 0 at ω = 0 (Ĥ(0) = 0), round-off
     for k in (2, 3):
         assert np.allclose(out[(k, k)][1], fits[(k, k)][1], atol=1e-9)
 
@@ -268,6 +272,8 @@ def test_free_floating_ship_stays_bounded_for_3_hours(coarse_db):
     assert not ds.attrs["failed"]
     x = ds.motion.values - ds.equilibrium.values[None, :]
     assert np.all(np.isfinite(x))
+    # the former realisation (not passive, Ĥ(0) ≠ 0): NaN at 2,152 s after 18.7 m of sway;
+    # this one 0.06 m surge, 0.13 m sway (the convolution path 0.02 m, 0.21 m)
     assert np.max(np.abs(x[:, :2])) < 0.5, np.max(np.abs(x[:, :2]), axis=0)
     assert np.max(np.abs(x[:, 5])) < np.deg2rad(1.0)
     late = ds.time.values > ds.time.values[-1] - 1800.0

@@ -19,7 +19,8 @@ realisation is ``Ĥ``.  Three steps:
    domain responses by vector fitting", IEEE Trans. Power Delivery 14(3) 1052–1061):
    starting poles spread over the band, pole relocation by the linearised σ-function
    iteration, unstable poles flipped to the left half-plane, residues by weighted least
-   squares.  The weights make the least-squares error the error that matters (next point).
+   squares constrained to ``Ĥ(0) = 0`` (B(0) = 0, no static memory force: a residual
+   ``Ĥ_13(0)`` turns a heave decay into a steady surge drift of a free ship).  The weights make the least-squares error the error that matters (next point).
 2. **Order by an error criterion.**  For coupling (i, j), at each fitted frequency,
 
        e_Z(ω) = ω |Ĥ_ij − H_ij| / √(Z^e_i(ω) Z^e_j(ω)),   Z^e_i = 1 / |[Z⁻¹]_ii|,
@@ -61,6 +62,8 @@ import numpy as np
 
 #: margin of the enforced smallest scaled eigenvalue of Re Ĥ (keeps the check's 0 clear of round-off)
 PASSIVITY_MARGIN = 1.0e-4
+#: weight of the kernel-transform points beyond the database range, relative to the damping weight
+TAIL_WEIGHT = 0.3
 
 
 # ---------------------------------------------------------------------------------
@@ -164,11 +167,25 @@ def vector_fit(s, f, weight, n_pairs: int, *, n_iter: int = 12, omega_span=None)
     return poles
 
 
-def residues(s, f, weight, poles):
-    """Weighted least-squares real coefficients of ``basis(s, poles)`` for ``f``."""
+def dc_null_space(poles):
+    """(n_par, n_par − 1) orthonormal basis of the coefficients with Ĥ(0) = 0."""
+    g = basis(np.zeros(1), poles).real[0]
+    if not np.any(g):
+        return np.eye(len(g))
+    _, _, Vt = np.linalg.svd(g[None, :])
+    return Vt[1:].T
+
+
+def residues(s, f, weight, poles, zero_dc: bool = True):
+    """Weighted least-squares real coefficients of ``basis(s, poles)`` for ``f``; with
+    ``zero_dc`` constrained to ``Ĥ(0) = Σ −r/p = 0`` exactly (B(0) = 0: no static memory
+    force, ∫K dt = 0 — the zero at s = 0 of Perez & Fossen 2008)."""
     Phi = basis(s, poles)
     W = np.asarray(weight, float)[:, None]
-    return _real_ls(W * Phi, W[:, 0] * f)
+    if not zero_dc or Phi.shape[1] < 2:
+        return _real_ls(W * Phi, W[:, 0] * f)
+    N = dc_null_space(poles)
+    return N @ _real_ls(W * Phi @ N, W[:, 0] * f)
 
 
 def evaluate(s, poles, coef):
@@ -273,7 +290,7 @@ def fit_radiation(omega, H, Z, Bmax, pairs, *, max_order: int, impedance_error_m
         wb = 1.0 / np.sqrt(Bmax[i] * Bmax[j]) / damping_error_max
         # least-squares weight: the larger of the two error measures' scalings
         wt = np.maximum(w / np.maximum(zi, 1e-300) / impedance_error_max, wb)
-        wt_all[(i, j)] = np.concatenate([wt, np.full(len(s_all) - n_d, 0.3 * wb)])
+        wt_all[(i, j)] = np.concatenate([wt, np.full(len(s_all) - n_d, TAIL_WEIGHT * wb)])
 
     def errors(fits):
         eZ, eB = {}, {}
@@ -337,7 +354,7 @@ def enforce_passivity(s, F, weights, fits, pairs, Bmax, *, margin: float = PASSI
     from mooredsim.hydro.statespace import least_squares_inequality
 
     omega_max = float(np.max(np.abs(s)))
-    idx, blocks, rhs = {}, [], []
+    idx, blocks, rhs, nulls = {}, [], [], []
     n = 0
     for (i, j) in pairs:
         poles, coef = fits[(i, j)]
@@ -345,11 +362,14 @@ def enforce_passivity(s, F, weights, fits, pairs, Bmax, *, margin: float = PASSI
         Phi = basis(s, poles) * wt
         blocks.append(np.vstack([Phi.real, Phi.imag]))
         rhs.append(np.concatenate([(wt[:, 0] * F[:, i, j]).real, (wt[:, 0] * F[:, i, j]).imag]))
+        nulls.append(dc_null_space(poles) if len(coef) >= 2 else np.eye(len(coef)))
         idx[(i, j)] = slice(n, n + len(coef))
         n += len(coef)
     from scipy.linalg import block_diag
 
-    E = block_diag(*blocks)
+    # coefficients x = N z keep Ĥ(0) = 0 in every coupling
+    N = block_diag(*nulls)
+    E = block_diag(*blocks) @ N
     f = np.concatenate(rhs)
     x = np.concatenate([fits[p][1] for p in pairs])
     cn = np.linalg.norm(E, axis=0)
@@ -363,7 +383,10 @@ def enforce_passivity(s, F, weights, fits, pairs, Bmax, *, margin: float = PASSI
     rows = {p: basis(1j * grid, fits[p][0]).real for p in pairs}
     G, h = np.zeros((0, n)), np.zeros(0)
     # required margin: ``margin`` in the band, falling as ω⁻² beyond it like Re Ĥ itself
-    hgrid = margin * np.where(grid > omega_max, (omega_max / np.maximum(grid, omega_max)) ** 2, 1.0)
+    # and as ω² below the lowest fitted frequency ω_1 (Re Ĥ(0) = 0 exactly)
+    w1 = float(np.min(np.abs(s)[np.abs(s) > 0]))
+    hgrid = margin * np.where(grid > omega_max, (omega_max / np.maximum(grid, omega_max)) ** 2,
+                              np.minimum(1.0, (grid / w1) ** 2))
 
     def realised(xv):
         R = np.zeros((len(grid), 6, 6))
@@ -374,7 +397,7 @@ def enforce_passivity(s, F, weights, fits, pairs, Bmax, *, margin: float = PASSI
 
     for it in range(max_iter):
         lam, V = smallest_scaled_eigenvalue(realised(x), Bmax)
-        bad = lam < 0.5 * hgrid
+        bad = lam < 0.5 * hgrid - 1e-12
         if not bad.any():
             break
         # local minima of λ among the violating frequencies (and the worst one)
@@ -394,7 +417,7 @@ def enforce_passivity(s, F, weights, fits, pairs, Bmax, *, margin: float = PASSI
             log.info("passivity enforcement iteration %d: min scaled eigenvalue %.3g at %.4f rad/s, %d constraints",
                      it + 1, lam.min(), grid[np.argmin(lam)], len(h))
         # unknowns scaled by their column norms (residues of different dofs differ by 10¹⁰)
-        y = least_squares_inequality(Rq, fq, G / cn[None, :], h)
-        x = y / cn
+        y = least_squares_inequality(Rq, fq, (G @ N) / cn[None, :], h)
+        x = N @ (y / cn)
     out = {p: (fits[p][0], x[idx[p]]) for p in pairs}
     return out, len(h)

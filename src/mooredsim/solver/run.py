@@ -89,7 +89,9 @@ def prepare_model(hydro: xr.Dataset, dt: float, radiation: str = "state_space", 
     C = dof_matrix(hydro["hydrostatic_stiffness"], "hydrostatic_stiffness")
     if not dt > 0:
         raise ValueError(f"simulation.dt_s must be > 0, got {dt}")
-    if radiation == "state_space" and "retardation_kernel" in hydro:
+    # a database with a frequency-domain fit report (mooredsim.hydro.vectorfit) is judged
+    # by it on load: its realisation follows A(ω), B(ω), not the tapered, truncated K(t)
+    if radiation == "state_space" and "retardation_kernel" in hydro and "ss_impedance_error" not in hydro:
         err = state_space_fit_error(hydro)
         bad = err.values > SS_FIT_WARN
         if bad.any():
