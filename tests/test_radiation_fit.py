@@ -173,8 +173,8 @@ def _regular_amplitudes(db, radiation, T, beta_deg, a=0.05):
     n_per = int(np.ceil(200.0 / T))
     dur = round(n_per * T / DT) * DT + 600.0
     sys_ = _off_berth_system(linear_lines=True)
-    ds = run_system_case = _run(db, radiation, lambda t: OFF_BERTH + np.real(X[None, :] * a * np.exp(-1j * w * t)[:, None]),
-                                300.0, dur, sys_)
+    ds = _run(db, radiation, lambda t: OFF_BERTH + np.real(X[None, :] * a * np.exp(-1j * w * t)[:, None]),
+              300.0, dur, sys_)
     assert not ds.attrs["failed"], ds.attrs["failure_reason"]
     assert float(ds.fender_reaction.max()) == 0.0
     t = ds.time.values
@@ -183,7 +183,6 @@ def _regular_amplitudes(db, radiation, T, beta_deg, a=0.05):
     amp = np.array([np.hypot(*np.linalg.lstsq(basis, ds.motion.values[m, k], rcond=None)[0][:2]) for k in range(6)])
     K = _mooring_stiffness(sys_, ds.equilibrium.values)
     ref = np.abs(_fd_rao(db, w, X, K)) * a
-    del run_system_case
     return amp, ref
 
 
@@ -198,19 +197,24 @@ PERIODS = (7.0, 9.0, 11.0, 14.0, 18.0)
 HEADINGS = (90.0, 135.0, 180.0)
 
 
-@pytest.mark.parametrize("T,beta_deg", [(14.0, 90.0), (9.0, 135.0), (18.0, 180.0)])
+@pytest.mark.parametrize("T", PERIODS)
+@pytest.mark.parametrize("beta_deg", HEADINGS)
 def test_regular_wave_state_space_matches_frequency_domain_within_3_percent(coarse_db, T, beta_deg):
+    """Steady amplitude of every dof (≥ 10 % of the largest translation / rotation) in a
+    regular wave within 3 % of the frequency-domain solve with the same A, B and the
+    linearised mooring stiffness.  Measured: worst −2.7 % (sway, 14 s, 180°), roll +2.5 %;
+    the former realisation +8.6 % (sway) and +6.2 % (roll)."""
     amp, ref = _regular_amplitudes(coarse_db, "state_space", T, beta_deg)
     _assert_rao(amp, ref, 0.03, (T, beta_deg))
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("radiation", ["state_space", "convolution"])
 @pytest.mark.parametrize("T", PERIODS)
 @pytest.mark.parametrize("beta_deg", HEADINGS)
-def test_regular_wave_full_set_within_3_percent(coarse_db, radiation, T, beta_deg):
-    amp, ref = _regular_amplitudes(coarse_db, radiation, T, beta_deg)
-    _assert_rao(amp, ref, 0.03, (radiation, T, beta_deg))
+def test_regular_wave_convolution_matches_frequency_domain_within_3_percent(coarse_db, T, beta_deg):
+    """The same for the convolution path (measured: worst +1.4 %)."""
+    amp, ref = _regular_amplitudes(coarse_db, "convolution", T, beta_deg)
+    _assert_rao(amp, ref, 0.03, (T, beta_deg))
 
 
 def _coupled_roll_reference(db):

@@ -46,5 +46,6 @@ def test_database_is_sweep_plus_memory(study_cfg, coarse_db):
     again = add_memory(sweep, cfg)
     np.testing.assert_allclose(again["retardation_kernel"].values, coarse_db["retardation_kernel"].values, rtol=1e-12)
     np.testing.assert_array_equal(again["ss_order"].values, coarse_db["ss_order"].values)
-    assert float(again["ss_r2"].min()) >= 0.99
+    np.testing.assert_allclose(again["ss_impedance_error"].values, coarse_db["ss_impedance_error"].values, rtol=1e-6)
+    assert float(again["ss_impedance_error"].max()) <= cfg["hydro"]["state_space"]["impedance_error_max"]
 
