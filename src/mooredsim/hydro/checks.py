@@ -164,7 +164,8 @@ def _check_state_space(ds, out, r2_min):
     bmax = np.array([float(Bd.sel(radiating_dof=d, influenced_dof=d).max()) for d in dofs])
     if not np.all(bmax > 0):
         return
-    grid = passivity_frequencies(float(om.max()), [r[6] for r in real])
+    # the grid of the fit (its kernel-transform points reach 2× the last frequency)
+    grid = passivity_frequencies(2.0 * float(om.max()), [r[6] for r in real])
     R = np.zeros((len(grid), 6, 6))
     for i, j, A, Bv, Cv, D, _ in real:
         h = frequency_response(A, Bv, Cv, D, grid).real

@@ -311,9 +311,11 @@ def radiation_fit_data(ds: xr.Dataset):
 
     Returns ``(omega, H, Z, Bmax, band, omega_tail, H_tail)``: ω = 0, the database
     frequencies up to ``omega_mesh_limit`` and 3 points in each interval between them
-    (A and B by cubic splines) (rad/s); ``H = B + iω(A − A∞)`` (H = 0 at
+    (A and B by monotone piecewise-cubic (PCHIP) interpolation, which does not ring at
+    a kink of the panel data) (rad/s); ``H = B + iω(A − A∞)`` (H = 0 at
     ω = 0: B(0) = 0); ``Z = −ω²(M + A) − iωB + C``; ``Bmax`` the largest B_ii there;
-    ``band`` the frequencies of wave periods ≤ 30 s where the criteria are judged;
+    ``band`` the frequencies of wave periods 5–30 s where the criteria are judged (as
+    :func:`mooredsim.hydro.retardation.kernel_consistency`);
     beyond the mesh limit up to twice the last frequency, the transform of the stored
     kernel ``∫K(t) e^{−iωt} dt`` (trapezoid), the high-frequency behaviour the
     convolution path has.
@@ -327,20 +329,20 @@ def radiation_fit_data(ds: xr.Dataset):
     M = ds["inertia_matrix"].transpose("influenced_dof", "radiating_dof").values.astype(float)
     C = ds["hydrostatic_stiffness"].transpose("influenced_dof", "radiating_dof").values.astype(float)
     Ainf = ds["added_mass_inf"].transpose("influenced_dof", "radiating_dof").values.astype(float)
-    # the database frequencies and 3 points in each interval (cubic splines of A and B):
+    # the database frequencies and 3 points in each interval (PCHIP of A and B):
     # a lightly damped resonance (roll) falls between database frequencies
-    from scipy.interpolate import CubicSpline
+    from scipy.interpolate import PchipInterpolator
 
     wd = om[sel]
     w = np.unique(np.concatenate([wd] + [np.linspace(a, b, 5)[1:-1] for a, b in zip(wd[:-1], wd[1:])]))
-    A = CubicSpline(wd, A, axis=0)(w)
-    B = CubicSpline(wd, B, axis=0)(w)
+    A = PchipInterpolator(wd, A, axis=0)(w)
+    B = PchipInterpolator(wd, B, axis=0)(w)
     omega = np.concatenate([[0.0], w])
     H = np.concatenate([np.zeros((1, 6, 6), complex), B + 1j * w[:, None, None] * (A - Ainf[None])])
     Z = impedance(w, M, A, B, C)
     Z = np.concatenate([impedance(np.zeros(1), M, A[:1], np.zeros((1, 6, 6)), C), Z])
     Bmax = np.array([B[:, k, k].max() for k in range(6)])
-    band = omega >= 2 * np.pi / 30.0
+    band = (omega >= 2 * np.pi / 30.0) & (omega <= 2 * np.pi / 5.0)
     K = ds["retardation_kernel"].transpose("time_lag", "influenced_dof", "radiating_dof").values.astype(float)
     tl = ds["time_lag"].values.astype(float)
     wq = np.full(tl.size, tl[1] - tl[0])

@@ -61,9 +61,11 @@ from __future__ import annotations
 import numpy as np
 
 #: margin of the enforced smallest scaled eigenvalue of Re Ĥ (keeps the check's 0 clear of round-off)
-PASSIVITY_MARGIN = 1.0e-4
+PASSIVITY_MARGIN = 1.0e-6
 #: weight of the kernel-transform points beyond the database range, relative to the damping weight
 TAIL_WEIGHT = 0.3
+#: weight of the database frequencies above the judged band, relative to the damping weight
+ABOVE_WEIGHT = 0.03
 
 
 # ---------------------------------------------------------------------------------
@@ -222,14 +224,14 @@ def coupling_errors(omega, H, Hfit, Z, Bmax, i, j, ze=None):
     return eZ, eB
 
 
-def passivity_frequencies(omega_max, poles_list, n: int = 800):
+def passivity_frequencies(omega_max, poles_list, n: int = 4000):
     """Dense check grid (rad/s): 0, geometric 10⁻⁴…10³ ω_max, and |Im p| + k |Re p| around each pole."""
     g = [np.zeros(1), np.geomspace(1e-4 * omega_max, 1e3 * omega_max, n)]
     for poles in poles_list:
         p = np.asarray(poles, complex)
         p = p[np.abs(p.imag) > 0]
         if len(p):
-            k = np.array([-3, -2, -1, -0.5, -0.25, 0, 0.25, 0.5, 1, 2, 3])
+            k = np.linspace(-3.0, 3.0, 25)
             w = np.abs(p.imag)[:, None] + k[None, :] * np.abs(p.real)[:, None]
             g.append(w[w >= 0].ravel())
     return np.unique(np.concatenate(g))
@@ -290,6 +292,10 @@ def fit_radiation(omega, H, Z, Bmax, pairs, *, max_order: int, impedance_error_m
         wb = 1.0 / np.sqrt(Bmax[i] * Bmax[j]) / damping_error_max
         # least-squares weight: the larger of the two error measures' scalings
         wt = np.maximum(w / np.maximum(zi, 1e-300) / impedance_error_max, wb)
+        # above the judged band (short waves, where panel data carry the lid switch and
+        # irregular-frequency residue) the data only guide the fit, like the tail
+        above = w > w[band].max() if band.any() else np.zeros(len(w), bool)
+        wt = np.where(above, ABOVE_WEIGHT * wb, wt)
         wt_all[(i, j)] = np.concatenate([wt, np.full(len(s_all) - n_d, TAIL_WEIGHT * wb)])
 
     def errors(fits):
@@ -348,7 +354,7 @@ def fit_radiation(omega, H, Z, Bmax, pairs, *, max_order: int, impedance_error_m
 
 
 def enforce_passivity(s, F, weights, fits, pairs, Bmax, *, margin: float = PASSIVITY_MARGIN,
-                      max_iter: int = 40, log=None):
+                      max_iter: int = 80, log=None):
     """Residue perturbation (module docstring, step 3) on the data ``F`` at ``s = iω``
     with the least-squares ``weights`` of the fit.  Returns (fits, number of constraints)."""
     from mooredsim.hydro.statespace import least_squares_inequality
