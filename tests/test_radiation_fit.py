@@ -202,7 +202,7 @@ HEADINGS = (90.0, 135.0, 180.0)
 def test_regular_wave_state_space_matches_frequency_domain_within_3_percent(coarse_db, T, beta_deg):
     """Steady amplitude of every dof (≥ 10 % of the largest translation / rotation) in a
     regular wave within 3 % of the frequency-domain solve with the same A, B and the
-    linearised mooring stiffness.  Measured: worst −2.7 % (sway, 14 s, 180°), roll +2.5 %;
+    linearised mooring stiffness.  Measured: worst −2.6 % (sway, 14 s, 180°), roll +2.4 %;
     the former realisation +8.6 % (sway) and +6.2 % (roll)."""
     amp, ref = _regular_amplitudes(coarse_db, "state_space", T, beta_deg)
     _assert_rao(amp, ref, 0.03, (T, beta_deg))
@@ -277,7 +277,7 @@ def test_free_floating_ship_stays_bounded_for_3_hours(coarse_db):
     x = ds.motion.values - ds.equilibrium.values[None, :]
     assert np.all(np.isfinite(x))
     # the former realisation (not passive, Ĥ(0) ≠ 0): NaN at 2,152 s after 18.7 m of sway;
-    # this one 0.06 m surge, 0.13 m sway (the convolution path 0.02 m, 0.21 m)
+    # this one 0.05 m surge, 0.13 m sway (the convolution path 0.02 m, 0.21 m)
     assert np.max(np.abs(x[:, :2])) < 0.5, np.max(np.abs(x[:, :2]), axis=0)
     assert np.max(np.abs(x[:, 5])) < np.deg2rad(1.0)
     late = ds.time.values > ds.time.values[-1] - 1800.0
