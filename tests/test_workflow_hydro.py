@@ -30,7 +30,7 @@ def test_sweep_params_exclude_memory_fit_and_non_hull_ship_data():
     for key in ("lpp_m", "beam_m", "draught_m", "hull", "gm_m", "radii_of_gyration_m"):
         assert key in sweep["ship"], key
     memory = dict(rules["hydro_database"].params.items())
-    assert memory["state_space"]["r2_min"] == 0.99 and "memory_s" in memory["retardation"]
+    assert memory["state_space"]["impedance_error_max"] == 0.01 and "memory_s" in memory["retardation"]
     assert "dt_s" in memory
     assert [Path(p).name for p in rules["hydro_database"].input] == ["sweep.nc"]
 
@@ -48,5 +48,6 @@ def test_database_is_sweep_plus_memory(study_cfg, coarse_db):
     again = add_memory(sweep, cfg)
     np.testing.assert_allclose(again["retardation_kernel"].values, coarse_db["retardation_kernel"].values, rtol=1e-12)
     np.testing.assert_array_equal(again["ss_order"].values, coarse_db["ss_order"].values)
-    assert float(again["ss_r2"].min()) >= 0.99
+    np.testing.assert_allclose(again["ss_impedance_error"].values, coarse_db["ss_impedance_error"].values, rtol=1e-6)
+    assert float(again["ss_impedance_error"].max()) <= cfg["hydro"]["state_space"]["impedance_error_max"]
 
