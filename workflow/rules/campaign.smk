@@ -37,7 +37,7 @@ if CAMPAIGN_SYNTHETIC:
             log_path("campaign", "campaign_synthesize.benchmark.tsv")
         params:
             physics=CAMPAIGN_PHYSICS,
-            version=f"{VERSIONS.solver_chain()}-campaign{VERSIONS.CAMPAIGN}",
+            version=model_version("hydro", "forcing", "solver", "campaign"),
         resources:
             mem_mb=1500,
             runtime=30,

@@ -14,9 +14,9 @@ from mooredsim.catalog.store import STORE_FORMAT as CATALOG_STORE_FORMAT
 CATALOG_PLAN = CATALOG_JOBS.CatalogPlan(config)
 CATALOG_PHYSICS = CATALOG_JOBS.physics_config(config)
 CATALOG_TABLES = CATALOG_JOBS.table_files(CATALOG_PHYSICS)
-CATALOG_VERSION = f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-store{CATALOG_STORE_FORMAT}"
+CATALOG_VERSION = model_version("hydro", "forcing", "solver", "analysis", store=CATALOG_STORE_FORMAT)
 CATALOG_FORCING_CFG = CATALOG_FORCING.forcing_config(CATALOG_PHYSICS)
-CATALOG_FORCING_VERSION = f"{VERSIONS.solver_chain()}-excitation{CATALOG_FORCING.FORCING_FORMAT}"
+CATALOG_FORCING_VERSION = model_version("hydro", "forcing", "solver", excitation=CATALOG_FORCING.FORCING_FORMAT)
 CATALOG_FORCING_HOURS = CATALOG_PLAN.forcing_hours()
 
 

@@ -1,6 +1,8 @@
 # Shared helpers of the rules: paths, version parameters, logging.
+# A rule whose output depends on model code takes `version=model_version(<components>)`
+# (components and when to bump them: docs/versions.md).
 
-import mooredsim.versions as VERSIONS
+from mooredsim.versions import model_version
 
 RESULTS = config["results_dir"]
 

@@ -50,8 +50,7 @@ rule diagnose_run:
         diagnosis=config.get("diagnosis", {}),
         outdir=lambda w, output: os.path.dirname(output.residual_map),
         ledger=res("diagnosis_history", "ledger.csv"),
-        version=(f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-campaign{VERSIONS.CAMPAIGN}"
-                 f"-diagnosis{VERSIONS.DIAGNOSIS}"),
+        version=model_version("hydro", "forcing", "solver", "analysis", "campaign", "diagnosis"),
     # the model runs go to `threads` worker processes (bounded by --cores); the numbers
     # do not depend on it (mooredsim.diagnosis.signatures.worker_pool)
     threads: 2

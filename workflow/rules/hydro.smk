@@ -22,7 +22,7 @@ rule hydro_sweep:
         berth={"depth_lwl_m": config["berth"]["depth_lwl_m"]},
         hydro=HYDRO_SWEEP,
         constants=config["constants"],
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     threads: 2
     resources:
         mem_mb=1500,
@@ -46,7 +46,7 @@ rule hydro_database:
         retardation=config["hydro"]["retardation"],
         state_space=config["hydro"]["state_space"],
         dt_s=config["simulation"]["dt_s"],
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     resources:
         mem_mb=1000,
         runtime=20,
@@ -65,7 +65,7 @@ rule hydro_rao_figure:
         log_path("hydro", "hydro_rao_figure.log"),
     params:
         orientation_deg=config["berth"]["orientation_deg"],
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     message:
         "Fig. 14 RAO maps → {output.figure}"
     script:
@@ -80,7 +80,7 @@ rule hydro_summary:
     log:
         log_path("hydro", "hydro_summary.log"),
     params:
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     message:
         "hydro stage summary → {output.summary}"
     script:

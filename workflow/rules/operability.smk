@@ -18,7 +18,7 @@ OPERABILITY_PLANS = list(config["operability"]["plans"])
 OPERABILITY_USE_SELECT = bool(globals().get("SKILL_HAS_CAMPAIGN", False)) and "select_optimum" in {
     r.name for r in workflow.rules}
 OPERABILITY_TABLES = sorted(set(CATALOG_JOBS.table_files(OPERABILITY_PARAMS)))
-OPERABILITY_VERSION = f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-operability{VERSIONS.OPERABILITY}"
+OPERABILITY_VERSION = model_version("hydro", "forcing", "solver", "analysis", "operability")
 
 
 OPERABILITY_INPUTS = {"hydro": res("hydro", "hydrodb.nc"), "tables": OPERABILITY_TABLES}
@@ -62,7 +62,7 @@ rule operability_figures:
         log_path("operability", "operability_figures_{st}.benchmark.tsv")
     params:
         plans=OPERABILITY_PLANS,
-        version=f"operability{VERSIONS.OPERABILITY}",
+        version=model_version("operability"),
     wildcard_constraints:
         st="|".join(OPERABILITY_TYPES),
     resources:
@@ -88,7 +88,7 @@ rule operability_table:
     benchmark:
         log_path("operability", "operability_table.benchmark.tsv")
     params:
-        version=f"operability{VERSIONS.OPERABILITY}",
+        version=model_version("operability"),
     resources:
         mem_mb=800,
         runtime=5,

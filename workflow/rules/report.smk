@@ -13,6 +13,8 @@ rule report_digest:
         markdown=report(res("report", "digest.md"), category="Digest"),
     log:
         log_path("report", "report_digest.log"),
+    params:
+        version=model_version("report"),
     resources:
         mem_mb=200,
         runtime=2,

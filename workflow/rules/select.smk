@@ -21,6 +21,7 @@ rule select_subcatalog:
         event=CATALOG_PLAN.primary_event,
         top_fraction=config["catalog"]["top_fraction"],
         rows=SELECT_ALL_ROWS,
+        version=model_version("calibration"),
     resources:
         mem_mb=500,
         runtime=5,
@@ -47,6 +48,7 @@ rule select_optimum:
         events=CATALOG_PLAN.calibration_events,
         top_fraction=config["catalog"]["top_fraction"],
         rows=SELECT_ALL_ROWS,
+        version=model_version("calibration"),
     resources:
         mem_mb=500,
         runtime=5,
@@ -68,6 +70,7 @@ rule select_fig6:
         log_path("select", "select_fig6.benchmark.tsv")
     params:
         event=CATALOG_PLAN.primary_event,
+        version=model_version("calibration"),
     resources:
         mem_mb=500,
         runtime=5,
@@ -93,6 +96,7 @@ if SELECT_HAS_TRUTH:
             log_path("select", "truth_recovery.benchmark.tsv")
         params:
             rows=SELECT_ALL_ROWS,
+            version=model_version("calibration"),
         resources:
             mem_mb=300,
             runtime=5,
@@ -114,6 +118,8 @@ rule select_summary:
         log_path("select", "select_summary.log"),
     benchmark:
         log_path("select", "select_summary.benchmark.tsv")
+    params:
+        version=model_version("calibration"),
     resources:
         mem_mb=300,
         runtime=5,

@@ -32,7 +32,7 @@ rule skill_measured:
         dt_s=config["simulation"]["dt_s"],
         max_gap_s=config["campaign"]["max_gap_s"],
         min_duration_s=config["campaign"]["min_duration_s"],
-        version=f"analysis{VERSIONS.ANALYSIS}-campaign{VERSIONS.CAMPAIGN}",
+        version=model_version("analysis", "campaign"),
     resources:
         mem_mb=1000,
         runtime=10,
@@ -59,7 +59,7 @@ rule skill_tables:
         log_path("skill", "skill_tables_{scope}.benchmark.tsv")
     params:
         analysis=config["analysis"],
-        version=f"analysis{VERSIONS.ANALYSIS}",
+        version=model_version("analysis"),
     wildcard_constraints:
         scope="|".join(SKILL_SCOPES),
     resources:

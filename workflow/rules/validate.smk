@@ -44,7 +44,7 @@ rule validate_scores:
         log_path("validate", "validate_scores.benchmark.tsv")
     params:
         analysis=config["analysis"],
-        version=f"analysis{VERSIONS.ANALYSIS}",
+        version=model_version("analysis"),
     resources:
         mem_mb=1000,
         runtime=10,
@@ -70,6 +70,7 @@ rule validate_figures:
         log_path("validate", "validate_figures.benchmark.tsv")
     params:
         validation_event=CATALOG_PLAN.validation_event,
+        version=model_version("calibration"),
     resources:
         mem_mb=500,
         runtime=5,
