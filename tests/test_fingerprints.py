@@ -127,3 +127,35 @@ def test_every_model_rule_takes_its_version_from_model_version():
         assert "VERSIONS." not in text or smk.name == "common.smk", f"{smk.name}: version assembled by hand"
         for m in re.finditer(r"^([A-Z_]+_VERSION) = (.*)$", text, flags=re.M):
             assert m.group(2).startswith("model_version("), f"{smk.name}: {m.group(1)} not from model_version"
+
+
+def _static_params(monkeypatch, bump=None):
+    """{rule: static params} of the quick-case workflow, with component ``bump`` one version on."""
+    from snakemake.api import SnakemakeApi
+    from snakemake.settings.types import ConfigSettings, OutputSettings, ResourceSettings
+
+    if bump:
+        monkeypatch.setitem(versions.COMPONENTS, bump, versions.COMPONENTS[bump] + "1")
+    with SnakemakeApi(OutputSettings(quiet=set())) as api:
+        wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile", workdir=REPO,
+                          config_settings=ConfigSettings(configfiles=[REPO / "config" / "config.yaml",
+                                                                      REPO / "config" / "quick.yaml"]))._workflow
+        return {r.name: {k: v for k, v in r.params.items() if not callable(v)} for r in wf.rules}
+
+
+def test_a_version_bump_reruns_the_rules_of_that_component_only(monkeypatch):
+    base = _static_params(monkeypatch)
+    changed = {}
+    for comp in ("calibration", "report", "analysis", "hydro"):
+        with monkeypatch.context() as m:
+            new = _static_params(m, comp)
+        changed[comp] = {r for r in base if base[r] != new.get(r)}
+    select = {"select_subcatalog", "select_optimum", "select_fig6", "select_summary", "validate_figures"}
+    assert select <= changed["calibration"] <= select | {"truth_recovery"}, changed["calibration"]
+    assert changed["report"] == {"report_digest"}
+    assert {"catalog_job", "skill_measured", "skill_tables", "validate_scores", "operability_type",
+            "diagnose_run"} <= changed["analysis"], changed["analysis"]
+    assert not changed["analysis"] & ({"hydro_sweep", "catalog_forcing", "campaign_synthesize"} | select)
+    assert {"hydro_sweep", "hydro_database", "catalog_forcing", "catalog_job", "campaign_synthesize",
+            "diagnose_run"} <= changed["hydro"]
+    assert not changed["hydro"] & ({"skill_tables", "report_digest"} | select), changed["hydro"]

@@ -17,8 +17,9 @@ Each output array is quantised to :data:`SIG_DIGITS` significant digits *relativ
 its largest magnitude* (``round(x / max|x| · 10**SIG_DIGITS)``), then hashed with its
 shape and that magnitude (to SIG_DIGITS significant digits).  Eight digits: a change of the physics or numerics moves the outputs by far
 more than 1e-8 of their scale, while the noise between platforms, BLAS/LAPACK builds
-and SIMD paths (last bits, ~1e-15 … 1e-11 relative after the 60-s integration and the
-least-squares fits) stays two or more orders below the rounding step.  Scaling by the
+and SIMD paths stays orders of magnitude below the rounding step: a relative
+perturbation of 1e-15 of the solver's excitation moves the outputs of its 60-s run by
+6e-14 of their scale (measured).  Scaling by the
 array's maximum rather than by each value keeps values that are zero up to rounding
 (e.g. 1e-17 where exact arithmetic gives 0) from deciding the hash.  A value lying
 within the noise of a rounding boundary can still flip (probability ~ noise / step
