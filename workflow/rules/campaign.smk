@@ -43,7 +43,7 @@ if CAMPAIGN_SYNTHETIC:
             log_path("campaign", "campaign_synthesize.benchmark.tsv")
         params:
             physics=CAMPAIGN_PHYSICS,
-            version=f"{VERSIONS.solver_chain()}-campaign{VERSIONS.CAMPAIGN}",
+            version=model_version("hydro", "forcing", "solver", "campaign"),
         resources:
             mem_mb=1500,
             runtime=30,
@@ -65,7 +65,7 @@ if CAMPAIGN_SYNTHETIC:
             log_path("campaign", "campaign_summary.log"),
         params:
             physics=CAMPAIGN_MODEL_PHYSICS,
-            version=f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-campaign{VERSIONS.CAMPAIGN}",
+            version=model_version("hydro", "forcing", "solver", "analysis", "campaign"),
         resources:
             mem_mb=1500,
             runtime=30,

@@ -31,7 +31,7 @@ rule hydro_sweep:
         berth=HYDRO_BERTH,
         hydro=HYDRO_SWEEP,
         constants=config["constants"],
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     # Capytaine's OpenMP threads (matrix assembly); the numbers do not depend on them and
     # BLAS runs on one thread whatever this value (docs/hydro.md, "Determinism")
     threads: 2
@@ -58,7 +58,7 @@ rule hydro_database:
         retardation=config["hydro"]["retardation"],
         state_space=config["hydro"]["state_space"],
         dt_s=config["simulation"]["dt_s"],
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     resources:
         mem_mb=1000,
         runtime=20,
@@ -77,7 +77,7 @@ rule hydro_rao_figure:
         log_path("hydro", "hydro_rao_figure.log"),
     params:
         orientation_deg=config["berth"]["orientation_deg"],
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     message:
         "Fig. 14 RAO maps → {output.figure}"
     script:
@@ -92,7 +92,7 @@ rule hydro_summary:
     log:
         log_path("hydro", "hydro_summary.log"),
     params:
-        version=VERSIONS.HYDRO,
+        version=model_version("hydro"),
     message:
         "hydro stage summary → {output.summary}"
     script:
