@@ -19,6 +19,7 @@ import numpy as np
 import pytest
 
 from mooredsim import fingerprints, versions
+from conftest import dag_workdir
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -137,7 +138,7 @@ def _static_params(monkeypatch, bump=None):
     if bump:
         monkeypatch.setitem(versions.COMPONENTS, bump, versions.COMPONENTS[bump] + "1")
     with SnakemakeApi(OutputSettings(quiet=set())) as api:
-        wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile", workdir=REPO,
+        wf = api.workflow(resource_settings=ResourceSettings(cores=1), snakefile=REPO / "Snakefile", workdir=dag_workdir(),
                           config_settings=ConfigSettings(configfiles=[REPO / "config" / "config.yaml",
                                                                       REPO / "config" / "quick.yaml"]))._workflow
         return {r.name: {k: v for k, v in r.params.items() if not callable(v)} for r in wf.rules}

@@ -101,8 +101,9 @@ _ANALYSIS = {"bin_width_motion": 0.05, "bin_width_acc_ms2": 0.025, "bin_width_tz
 
 def hydro() -> dict:
     """A coarse hull mesh of the study hull form (8 × 4 panels per half hull and lid),
-    and the retardation function and state-space fit of a closed-form damping curve."""
-    from mooredsim.hydro import hull, retardation, statespace
+    and the retardation function and frequency-domain state-space fit of a closed-form
+    radiation curve."""
+    from mooredsim.hydro import hull, retardation, vectorfit
     from mooredsim.solver.radiation import closed_form_database
 
     form = hull.solve_hull_form({"block_coefficient": 0.60, "midship_coefficient": 0.97, "bilge_radius_m": 2.0,
@@ -114,12 +115,18 @@ def hydro() -> dict:
     om = db.omega.values
     B = db.radiation_damping.values[:, 2, 2]
     t, K = retardation.retardation_kernel(om, B, memory_s=40.0, dt_s=_DT, omega_cut=float(om[-1]))
-    fit = statespace.fit_coupling(t, K, max_order=6, passive=True, omega_max=float(om[-1]))
+    # the frequency-domain radiation fit of the heave coupling: B + iω(A − A∞)
+    A = db.added_mass.values[:, 2, 2] - db.added_mass_inf.values[2, 2]
+    s_ = 1j * om
+    H = B + s_ * A
+    poles = vectorfit.vector_fit(s_, H, np.ones(om.size), 3)
+    coef = vectorfit.residues(s_, H, np.ones(om.size), poles)
+    Am, _, _ = vectorfit.to_state_space(poles, coef)
     Bk = retardation.damping_from_kernel(t, K, om)
     return {"hull_vertices": verts, "hull_faces": np.asarray(faces, float), "lid_vertices": lv,
             "lid_faces": np.asarray(lf, float), "kernel": K, "damping_from_kernel": Bk,
-            "ss_poles": np.sort_complex(np.linalg.eigvals(fit["A"])).view(float),
-            "ss_r2": np.array([fit["r2"]]), "ss_order": np.array([float(fit["order"])])}
+            "ss_poles": np.sort_complex(np.linalg.eigvals(Am)).view(float),
+            "ss_fit": vectorfit.evaluate(s_, poles, coef).view(float)}
 
 
 def forcing() -> dict:
