@@ -12,7 +12,6 @@ diagnose_campaign(
     snakemake.input.campaign,
     snakemake.params.outdir,
     diagnosis_cfg=dict(snakemake.params.diagnosis),
-    ledger=snakemake.params.ledger,
     summary_path=snakemake.output.summary,
     optimum_json=snakemake.input.get("optimum"),
     workers=snakemake.threads,

@@ -19,6 +19,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "compare": ("mooredsim.analysis.cli", "compare model and measurements for an hour, an event or the campaign"),
     "regenerate": ("mooredsim.catalog.cli", "the full time series of one catalog run (configuration, hour, seed), exactly"),
     "diagnose": ("mooredsim.diagnosis.cli", "where the model fails, which physical effect is missing, its calibration"),
+    "diagnosis-history": ("mooredsim.diagnosis.history_command",
+                          "merge diagnosis ledgers (history.csv of runs) into the history across runs"),
     "add-effect": ("mooredsim.diagnosis.add_effect", "enable an effect in a config file (the one-line change)"),
 }
 

@@ -1,8 +1,10 @@
 # The diagnose stage: where the model fails (band × channel × hour residual map in
 # noise-floor units), which physical effect is missing (candidate signatures computed
 # by the solver, a detection test first), its calibration, and the skill history
-# across model versions.  Method: docs/diagnosis.md.  The diagnosis reads the campaign
-# folder only: never campaign.truth_file.
+# of this run's model versions.  Method: docs/diagnosis.md.  The diagnosis reads the
+# campaign folder only: never campaign.truth_file.  Every file the rule reads is one of its
+# inputs and every file it writes one of its outputs (tests/test_workflow_declared_io.py):
+# the history across runs is built outside the workflow by `mooredsim diagnosis-history`.
 
 DIAGNOSE_CAMPAIGN_DIR = (res("campaign", "synthetic") if config["campaign"]["source"] == "synthetic"
                          else config["campaign"]["source"])
@@ -35,7 +37,9 @@ rule diagnose_run:
         signatures=res("diagnosis", "signatures.nc"),
         details=res("diagnosis", "diagnosis.json"),
         text=res("diagnosis", "diagnosis.txt"),
-        history=res("diagnosis", "history.csv"),
+        history=res("diagnosis", "history.csv"),  # the ledger of this run's model versions
+        bha_deficits=res("diagnosis", "bha_deficits.nc"),
+        bha_table=res("diagnosis", "bha_deficits.csv"),
         fig_map=report(res("diagnosis", "residual_map.png"), category="Diagnosis"),
         fig_ranking=report(res("diagnosis", "ranking.png"), category="Diagnosis"),
         fig_history=report(res("diagnosis", "history.png"), category="Diagnosis"),
@@ -49,7 +53,6 @@ rule diagnose_run:
         # {method, max_candidates}: a change reruns this rule only
         diagnosis=config.get("diagnosis", {}),
         outdir=lambda w, output: os.path.dirname(output.residual_map),
-        ledger=res("diagnosis_history", "ledger.csv"),
         version=(f"{VERSIONS.solver_chain()}-analysis{VERSIONS.ANALYSIS}-campaign{VERSIONS.CAMPAIGN}"
                  f"-diagnosis{VERSIONS.DIAGNOSIS}"),
     # the model runs go to `threads` worker processes (bounded by --cores); the numbers

@@ -1,8 +1,13 @@
-"""``mooredsim diagnose …`` and ``mooredsim add-effect …``.
+"""``mooredsim diagnose …``, ``mooredsim diagnosis-history …`` and ``mooredsim add-effect …``.
 
 ``mooredsim diagnose --config FILE [FILE …] --hydro DB.nc --campaign FOLDER --out DIR``
     runs :func:`mooredsim.diagnosis.run.diagnose_campaign` (the model is the merged
-    config's ``simulation.effects``) and prints what was found.
+    config's ``simulation.effects``) and prints what was found; ``DIR/history.csv`` is
+    the ledger of this run's model versions.
+``mooredsim diagnosis-history --out HISTORY.csv [--figure H.png] LEDGER [LEDGER …]``
+    merges ledgers (runs' ``history.csv``, or an accumulated history), oldest first,
+    into the history across runs (:func:`mooredsim.diagnosis.history.accumulate`); only
+    the files named are read, so name the existing history first to extend it.
 ``mooredsim add-effect NAME [--strength S] --config FILE``
     writes the one-line change that enables an effect (:mod:`config_writer`).  NAME is
     a candidate of the library (``slow_drift``, ``infragravity``, ``fender_friction``…;
@@ -27,7 +32,6 @@ def _diagnose_parser() -> argparse.ArgumentParser:
     p.add_argument("--hydro", required=True, help="hydrodynamic database (netCDF)")
     p.add_argument("--campaign", required=True, help="measurement campaign folder (docs/measurements.md)")
     p.add_argument("--out", required=True, help="output folder")
-    p.add_argument("--ledger", default=None, help="history ledger CSV kept across model versions")
     p.add_argument("--seeds", type=int, default=None, help="number of model seeds (default 6)")
     p.add_argument("--candidates", default=None, help="comma-separated subset of the candidate library")
     p.add_argument("--no-calibrate", action="store_true", help="skip the calibration of the named effect")
@@ -57,8 +61,37 @@ def main(argv=None) -> int:
     if args.no_calibrate:
         dcfg["calibrate"] = False
     summary = diagnose_campaign(cfg, args.hydro, args.campaign, args.out, diagnosis_cfg=dcfg,
-                                ledger=args.ledger, figures=not args.no_figures, workers=args.workers)
+                                figures=not args.no_figures, workers=args.workers)
     print(summary["text"])
+    return 0
+
+
+def _history_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="mooredsim diagnosis-history",
+        description="merge diagnosis ledgers (history.csv of runs, oldest first) into the skill history across runs",
+        epilog="only the files named are read: to extend a history, name it first, e.g. "
+               "mooredsim diagnosis-history --out hist.csv hist.csv results/diagnosis/history.csv")
+    p.add_argument("ledgers", nargs="+", metavar="LEDGER",
+                   help="ledger CSV files, oldest first (a run's history.csv or an accumulated history)")
+    p.add_argument("--out", required=True, help="accumulated history CSV to write (may be one of the LEDGERs)")
+    p.add_argument("--figure", default=None, help="also draw the history (PNG)")
+    return p
+
+
+def history_main(argv=None) -> int:
+    """``mooredsim diagnosis-history``; exit 0 on success, 2 on a bad ledger."""
+    args = _history_parser().parse_args(argv)
+    from .history import accumulate
+
+    try:
+        hist = accumulate(args.ledgers, args.out, figure=args.figure)
+    except ValueError as err:
+        print(f"mooredsim diagnosis-history: {err}", file=sys.stderr)
+        return 2
+    print(f"{args.out}: {len(hist)} model versions from {len(args.ledgers)} ledger(s)")
+    for _, r in hist.iterrows():
+        print(f"  {int(r['order']):>3}  {r['joint_error']:10.4g}  {r['label']}")
     return 0
 
 

@@ -27,7 +27,6 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 import xarray as xr
 
 from mooredsim.io.atomic import write_csv, write_json, write_netcdf
@@ -478,8 +477,19 @@ def summary_of(d: Diagnosis) -> dict:
     return out
 
 
-def write_diagnosis(d: Diagnosis, outdir, *, ledger=None, figures: bool = True) -> dict:
-    """Write the diagnosis outputs under ``outdir``; update the history ``ledger`` CSV."""
+#: the files :func:`write_diagnosis` writes in its folder (the figures with ``figures``);
+#: the diagnose rule declares each of them as an output
+OUTPUT_FILES = ("residual_map.nc", "residual_table.csv", "ranking.csv", "signatures.nc", "diagnosis.json",
+                "diagnosis.txt", "history.csv", "bha_deficits.nc", "bha_deficits.csv")
+FIGURE_FILES = ("residual_map.png", "ranking.png", "history.png")
+
+
+def write_diagnosis(d: Diagnosis, outdir, *, figures: bool = True) -> dict:
+    """Write the diagnosis outputs under ``outdir`` (:data:`OUTPUT_FILES`, and
+    :data:`FIGURE_FILES` with ``figures``), each atomically.  Nothing is read: the
+    ``history.csv`` written is the ledger of this run's model versions
+    (:func:`mooredsim.diagnosis.history.run_ledger`); the history across runs is built by
+    ``mooredsim diagnosis-history`` from such files."""
     out = Path(outdir)
     paths = {
         "residual_map": out / "residual_map.nc", "residual_table": out / "residual_table.csv",
@@ -505,8 +515,7 @@ def write_diagnosis(d: Diagnosis, outdir, *, ledger=None, figures: bool = True) 
 
     with atomic_path(paths["text"]) as tmp:
         tmp.write_text(d.text + "\n")
-    hist = H.update_ledger(ledger, d.history) if ledger else pd.DataFrame(
-        [{**e, "order": i} for i, e in enumerate(d.history)], columns=list(H.COLUMNS))
+    hist = H.run_ledger(d.history)
     write_csv(hist, paths["history"])
     if figures:
         from mooredsim.plots import diagnosis as P
@@ -542,9 +551,14 @@ def catalog_row_for(cfg: dict, config_id=None):
 
 
 def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnosis_cfg: dict | None = None,
-                      ledger=None, summary_path=None, figures: bool = True, optimum_json=None,
+                      summary_path=None, figures: bool = True, optimum_json=None,
                       workers: int = 1) -> dict:
     """Load database and campaign, diagnose, write the outputs; returns the summary.
+
+    The files read are ``hydro_path``, the campaign folder, the tables the
+    configuration names (``cfg`` as loaded by :func:`mooredsim.config.load_config`) and
+    ``optimum_json``; nothing under ``outdir`` or elsewhere is read, so the outputs
+    depend on these inputs only (the ``timestamp`` column of the history aside).
 
     ``workers``: processes of the model runs (the rule's ``threads``); the numbers do not
     depend on it.
@@ -581,7 +595,7 @@ def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnos
                  separation=st["separation"], tie_break=st["tie_break"],
                  measured_records={h: max(camp.segments.get(h) or [camp.records[h]], key=lambda r: r.sizes["time"])
                                    for h in setup.hour_ids}, workers=workers)
-    write_diagnosis(d, outdir, ledger=ledger, figures=figures)
+    write_diagnosis(d, outdir, figures=figures)
     if summary_path:
         write_json(d.summary, summary_path)
     return d.summary
