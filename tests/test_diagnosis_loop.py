@@ -155,7 +155,7 @@ def test_gravity_leakage_with_sensor_noise_is_named(setup, prepared):
     assert d.ranking.verdict == "gravity_leakage", d.text
 
 
-def test_user_defined_effect_enters_ranking_and_history(setup, prepared, tmp_path):
+def test_user_defined_effect_enters_ranking_and_history(setup, prepared):
     """The docs' walk-through: a user module registered from the config
     (simulation.user_effect_modules) adds its effect and candidate; a truth with a
     harbour seiche of a period (100 s) and strength (2.5e4 N) other than the candidate's
@@ -164,42 +164,62 @@ def test_user_defined_effect_enters_ranking_and_history(setup, prepared, tmp_pat
     sc = SY.Scenario("seiche", "harbour_seiche", {"harbour_seiche": {"force_std_N": 2.5e4, "period_s": 100.0}})
     d = _diagnose(setup, prepared, sc, do_calibrate=False)
     assert d.ranking.verdict == "harbour_seiche", d.text
-    hist = H.update_ledger(tmp_path / "ledger.csv", d.history)
+    hist = H.run_ledger(d.history)
     assert hist.iloc[0]["label"] == "baseline" and hist.iloc[1]["label"].startswith("+ harbour_seiche (force_std_N")
     assert hist.iloc[1]["joint_error"] < hist.iloc[0]["joint_error"]
 
 
-def test_diagnose_campaign_reads_the_campaign_folder_and_writes_outputs(setup, coarse_db, tmp_path):
-    """End to end through the files: a synthetic campaign folder (the campaign format,
-    no truth inside) → diagnose_campaign → tables, figures, JSON; the verdict names the
-    hidden effect."""
+#: the clock of the history's ``timestamp`` column during the end-to-end runs (the only
+#: value of the outputs that is not a function of the inputs)
+FIXED_TIME = "2026-01-02T03:04:05Z"
+
+
+def _diagnose_folder(setup, db, folder, out, summary_path):
+    # 4 model seeds: with 3, the leave-one-seed-out null has 3 samples per hour and its
+    # projection variance on the gravity signature came out 46 (6.4 with 4 seeds, 5.4 with
+    # 5), so the true effect (79 % explained) fell under the detection threshold
+    with pytest.MonkeyPatch.context() as mp, warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        mp.setattr(H, "utc_now", lambda: FIXED_TIME)
+        return DR.diagnose_campaign(setup.cfg, db, folder, out, summary_path=summary_path,
+                                    diagnosis_cfg={"n_seeds": 4, "candidates": ["infragravity", "gravity_leakage"],
+                                                   "calibrate": False, "segment_s": 300.0,
+                                                   "min_duration_s": 600.0})
+
+
+@pytest.fixture(scope="module")
+def campaign_run(setup, coarse_db, tmp_path_factory):
+    """A synthetic campaign folder (the campaign format, no truth inside), its database
+    file, and one diagnose_campaign run on them in a fresh folder."""
     from mooredsim.hydro import save_database
 
-    folder = tmp_path / "campaign"
+    tmp = tmp_path_factory.mktemp("diagnose_campaign")
+    folder = tmp / "campaign"
     sc = next(s for s in SY.scenarios() if s.name == "gravity_leakage_noisy")
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         SY.write_synthetic_campaign(folder, setup, sc, TRUTH_SEED)
-        text = " ".join(p.read_text() for p in folder.glob("*.*") if p.suffix in (".yaml", ".csv"))
-        assert "gravity" not in text and "leak" not in text  # the truth is not in the data
-        db = tmp_path / "db.nc"
-        save_database(coarse_db, db)
-        out = tmp_path / "out"
-        # 4 model seeds: with 3, the leave-one-seed-out null has 3 samples per hour and its
-        # projection variance on the gravity signature came out 46 (6.4 with 4 seeds, 5.4 with
-        # 5), so the true effect (79 % explained) fell under the detection threshold
-        summary = DR.diagnose_campaign(setup.cfg, db, folder, out, ledger=tmp_path / "ledger.csv",
-                                       summary_path=tmp_path / "diagnose.json",
-                                       diagnosis_cfg={"n_seeds": 4, "candidates": ["infragravity", "gravity_leakage"],
-                                                      "calibrate": False, "segment_s": 300.0,
-                                                      "min_duration_s": 600.0})
+    db = tmp / "db.nc"
+    save_database(coarse_db, db)
+    out = tmp / "fresh" / "diagnosis"
+    summary = _diagnose_folder(setup, db, folder, out, tmp / "fresh" / "diagnose.json")
+    return {"folder": folder, "db": db, "out": out, "summary": summary, "summary_path": tmp / "fresh" / "diagnose.json"}
+
+
+def test_diagnose_campaign_reads_the_campaign_folder_and_writes_outputs(campaign_run):
+    """End to end through the files: a synthetic campaign folder (the campaign format,
+    no truth inside) → diagnose_campaign → tables, figures, JSON; the verdict names the
+    hidden effect."""
+    folder, out, summary = campaign_run["folder"], campaign_run["out"], campaign_run["summary"]
+    text = " ".join(p.read_text() for p in folder.glob("*.*") if p.suffix in (".yaml", ".csv"))
+    assert "gravity" not in text and "leak" not in text  # the truth is not in the data
     assert summary["verdict"] == "gravity_leakage"
     for name in ("residual_map.nc", "residual_table.csv", "ranking.csv", "history.csv", "diagnosis.txt",
                  "residual_map.png", "ranking.png", "history.png"):
         assert (out / name).stat().st_size > 0, name
     rmap = xr.open_dataset(out / "residual_map.nc")
     assert set(rmap["z"].dims) == {"hour", "channel", "band"} and rmap["z"].attrs["units"] == "1"
-    assert json.loads((tmp_path / "diagnose.json").read_text())["verdict"] == "gravity_leakage"
+    assert json.loads(campaign_run["summary_path"].read_text())["verdict"] == "gravity_leakage"
     # the paper's metric beside it: 27 per-series BHA per hour with their noise floor;
     # gravity leakage spoils the accelerometer PDFs more than the motion PDFs
     bha = xr.open_dataset(out / "bha_deficits.nc")
@@ -209,6 +229,78 @@ def test_diagnose_campaign_reads_the_campaign_folder_and_writes_outputs(setup, c
     acc = [s for s in z["series"].values if str(s).split(":")[1] in ("acc_x", "acc_y")]
     mot = [s for s in z["series"].values if str(s).split(":")[1] in ("surge", "sway", "heave", "roll", "pitch", "yaw")]
     assert acc and mot and float(z.sel(series=acc).mean()) > float(z.sel(series=mot).mean())
+
+
+def _stale_ledger(path: Path) -> bytes:
+    """A ledger of model versions this run never evaluated, with orders 0-1."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    old = H.run_ledger([H.entry("baseline", {"first_order_waves": {}, "wind_gusts": {}}, 41.0, 1.0),
+                        H.entry("+ slow_drift", {"slow_drift": {"strength": 3.0}}, 12.0, 1.0)])
+    old.to_csv(path, index=False)
+    return path.read_bytes()
+
+
+def _same_outputs(a: Path, b: Path) -> None:
+    names = sorted(p.name for p in a.iterdir())
+    assert names == sorted(p.name for p in b.iterdir())
+    for name in names:
+        if name.endswith(".nc"):
+            with xr.open_dataset(a / name) as x, xr.open_dataset(b / name) as y:
+                xr.testing.assert_identical(x.load(), y.load())
+        else:
+            assert (a / name).read_bytes() == (b / name).read_bytes(), name
+
+
+def test_diagnosis_outputs_are_a_function_of_its_declared_inputs(setup, campaign_run, tmp_path, monkeypatch):
+    """A run in a tree where earlier files are lying around — a stale history.csv (and
+    every other output) in the output folder, and the ledger of the former layout,
+    ``results/diagnosis_history/ledger.csv``, under the working directory — writes
+    exactly the files of a run in an empty folder, byte for byte (netCDF: identical
+    datasets), and leaves the stale ledger untouched.  The files written are exactly
+    the ones the rule declares (``OUTPUT_FILES``, ``FIGURE_FILES``; the rule side is
+    checked by tests/test_workflow_declared_io.py)."""
+    fresh = campaign_run["out"]
+    assert sorted(p.name for p in fresh.iterdir()) == sorted(DR.OUTPUT_FILES + DR.FIGURE_FILES)
+    monkeypatch.chdir(tmp_path)
+    former = _stale_ledger(tmp_path / "results" / "diagnosis_history" / "ledger.csv")
+    out = tmp_path / "results" / "diagnosis"
+    out.mkdir(parents=True)
+    for name in DR.OUTPUT_FILES + DR.FIGURE_FILES:  # stale copies of every output
+        (out / name).write_bytes(b"stale\n")
+    stale_history = _stale_ledger(out / "history.csv")
+    _diagnose_folder(setup, campaign_run["db"], campaign_run["folder"], out, tmp_path / "diagnose.json")
+    _same_outputs(fresh, out)
+    assert (tmp_path / "diagnose.json").read_bytes() == campaign_run["summary_path"].read_bytes()
+    assert (tmp_path / "results" / "diagnosis_history" / "ledger.csv").read_bytes() == former
+    assert (out / "history.csv").read_bytes() != stale_history  # replaced, not merged into
+
+
+def _documented_history_columns() -> list[str]:
+    """The column names of the table in docs/diagnosis.md under "Columns of history.csv"."""
+    text = (REPO / "docs" / "diagnosis.md").read_text()
+    m = re.search(r"Columns of `history.csv`.*?\n(\|.*?)\n\n", text, re.S)
+    assert m, "docs/diagnosis.md lost its table of the history columns"
+    rows = [r for r in m.group(1).splitlines()[2:] if r.startswith("|")]
+    return [re.sub(r"[`\s]", "", r.split("|")[1]) for r in rows]
+
+
+def test_the_run_ledger_has_the_documented_columns(campaign_run):
+    """history.csv of a run: the columns of docs/diagnosis.md in that order, one row per
+    model version this run evaluated (baseline, then the verdict at its dose), orders
+    0..n-1, the baseline's joint BHA against its floor, and it reads back through the
+    ledger reader of ``mooredsim diagnosis-history``."""
+    documented = _documented_history_columns()
+    assert documented == list(H.COLUMNS)
+    df = pd.read_csv(campaign_run["out"] / "history.csv")
+    assert list(df.columns) == documented
+    assert list(df["label"]) == ["baseline", "+ gravity_leakage"]
+    assert list(df["order"]) == [0, 1] and df["model_id"].is_unique
+    assert set(df["timestamp"]) == {FIXED_TIME}
+    assert 0.0 < df.loc[0, "joint_bha"] <= 1.0 and 0.0 < df.loc[0, "joint_bha_floor"] <= 1.0
+    assert df.loc[1, "joint_error"] < df.loc[0, "joint_error"]
+    assert json.loads(df.loc[0, "effects"]) == json.loads(campaign_run["summary"]["history"][0]["effects"])
+    back = H.read_ledger(campaign_run["out"] / "history.csv")
+    assert list(back["label"]) == list(df["label"]) and np.allclose(back["joint_error"], df["joint_error"])
 
 
 # ------------------------------------------------------------------ words, history, config writer
@@ -235,15 +327,67 @@ def test_words_say_which_channels_band_factor_and_hours():
     assert W.describe_residual(_rmap(1.0)) == []
 
 
-def test_history_ledger_replaces_a_rerun_and_appends_a_new_version(tmp_path):
-    p = tmp_path / "ledger.csv"
-    e0 = H.entry("baseline", {"first_order_waves": {}}, 9.0, 1.0)
-    e1 = H.entry("+ slow_drift", {"first_order_waves": {}, "slow_drift": {"strength": 2.0}}, 3.0, 1.0)
-    H.update_ledger(p, [e0, e1])
-    again = H.entry("baseline", {"first_order_waves": {}}, 8.5, 1.0)
-    df = H.update_ledger(p, [again])
-    assert list(df["label"]) == ["baseline", "+ slow_drift"] and df.loc[0, "joint_error"] == 8.5
-    assert list(df["order"]) == [0, 1]
+def _write_run(path: Path, entries) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    H.run_ledger(entries).to_csv(path, index=False)
+    return path
+
+
+def test_history_across_runs_replaces_a_rerun_and_appends_a_new_version(tmp_path):
+    """Two runs' ledgers merged oldest first: the rerun baseline replaces its row in
+    place (order 0 kept), the new version is appended; within one run the calibrated
+    model equal to its best evaluation keeps one row, the calibrated label."""
+    base = {"first_order_waves": {}}
+    drift = {"first_order_waves": {}, "slow_drift": {"strength": 2.0}}
+    r1 = _write_run(tmp_path / "run1" / "history.csv", [H.entry("baseline", base, 9.0, 1.0),
+                                                        H.entry("  calibration 1 (strength): + slow_drift", drift, 3.0, 1.0),
+                                                        H.entry("+ slow_drift calibrated", drift, 3.0, 1.0)])
+    assert list(pd.read_csv(r1)["label"]) == ["baseline", "+ slow_drift calibrated"]
+    r2 = _write_run(tmp_path / "run2" / "history.csv", [H.entry("baseline", base, 8.5, 1.0),
+                                                        H.entry("+ wind_gusts", {**base, "wind_gusts": {}}, 6.0, 1.0)])
+    df = H.merge_ledgers([H.read_ledger(r1), H.read_ledger(r2)])
+    assert list(df["label"]) == ["baseline", "+ slow_drift calibrated", "+ wind_gusts"]
+    assert list(df["order"]) == [0, 1, 2] and list(df["joint_error"]) == [8.5, 3.0, 6.0]
+    # the other order of the same runs: run1's baseline is the later word
+    assert list(H.merge_ledgers([H.read_ledger(r2), H.read_ledger(r1)])["joint_error"]) == [9.0, 6.0, 3.0]
+
+
+def test_mooredsim_diagnosis_history_reads_only_the_files_it_is_given(tmp_path, capsys):
+    """The command merges the named ledgers into --out (extending a history means naming
+    it first); a history file not named is not read; a bad ledger is refused by file and
+    row, exit 2, and nothing is written."""
+    from mooredsim.cli import main as mooredsim
+
+    base = {"first_order_waves": {}}
+    r1 = _write_run(tmp_path / "r1.csv", [H.entry("baseline", base, 9.0, 1.0)])
+    r2 = _write_run(tmp_path / "r2.csv", [H.entry("baseline", base, 8.0, 1.0),
+                                          H.entry("+ slow_drift", {**base, "slow_drift": {}}, 4.0, 1.0)])
+    hist = tmp_path / "history" / "ledger.csv"
+    _write_run(hist, [H.entry("+ infragravity", {**base, "infragravity": {}}, 2.0, 1.0)])  # not named below
+    assert mooredsim(["diagnosis-history", "--out", str(hist), str(r1), str(r2),
+                      "--figure", str(tmp_path / "history.png")]) == 0
+    df = pd.read_csv(hist)
+    assert list(df.columns) == list(H.COLUMNS)
+    assert list(df["label"]) == ["baseline", "+ slow_drift"] and list(df["joint_error"]) == [8.0, 4.0]
+    assert (tmp_path / "history.png").stat().st_size > 0
+    r3 = _write_run(tmp_path / "r3.csv", [H.entry("+ wind_gusts", {**base, "wind_gusts": {}}, 5.0, 1.0)])
+    assert mooredsim(["diagnosis-history", "--out", str(hist), str(hist), str(r3)]) == 0  # extend: named first
+    assert list(pd.read_csv(hist)["label"]) == ["baseline", "+ slow_drift", "+ wind_gusts"]
+    before = hist.read_bytes()
+    bad = tmp_path / "bad.csv"
+    bad.write_text(r3.read_text().replace(",5.0,", ",five,"))
+    capsys.readouterr()
+    assert mooredsim(["diagnosis-history", "--out", str(hist), str(hist), str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert str(bad) in err and "row 1" in err and "joint_error" in err
+    assert mooredsim(["diagnosis-history", "--out", str(hist), str(tmp_path / "missing.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "missing.csv" in err and "no such file" in err
+    lacking = tmp_path / "lacking.csv"
+    lacking.write_text("order,label,model_id\n0,baseline,abc\n")
+    assert mooredsim(["diagnosis-history", "--out", str(hist), str(lacking)]) == 2
+    assert "missing column(s)" in capsys.readouterr().err
+    assert hist.read_bytes() == before
 
 
 def test_add_effect_changes_exactly_one_line_of_config_yaml(tmp_path):
