@@ -167,7 +167,8 @@ def test_the_excitation_reads_only_the_forcing_sections(setup):
     "config",  # the study's chain: no gravity leak, heave high-pass, displacements demeaned
     None,  # the sensor model's defaults: gravity leak on
     {"gravity_leakage": True, "highpass": {"channels": ["heave", "roll"], "order": 1, "corner_period_s": 40.0},
-     "demean": ["surge", "yaw", "acc_z"], "noise_density": {"heave": 0.01}},  # noise: never applied to models
+     "demean": ["surge", "yaw", "acc_z"], "noise_density": {"heave": 0.01, "acc_z": 5e-4},
+     "drift_density": {"surge": 2e-4, "yaw": 1e-6}},  # the instrument's noise and drift, from the run's seed
     {"gravity_leakage": False, "highpass": None, "demean": []},
 ])
 def test_the_job_sensor_chain_is_model_record_bit_for_bit(setup, coarse_db, sensor):

@@ -49,6 +49,14 @@ properties:
         description: corner period of the instrument's heave high-pass filter, s, if known
         type: number
         exclusiveMinimum: 0
+      noise_density:
+        description: >-
+          the instrument's white-noise density per channel, SI channel units per sqrt(Hz)
+          (m, rad, m/s2), from its calibration (Allan variance, IEEE Std 952 / 1293)
+        $ref: "#/$defs/channel_table"
+      drift_density:
+        description: the instrument's random-walk drift per channel, SI channel units per sqrt(s)
+        $ref: "#/$defs/channel_table"
   channels:
     description: every column of the motion files with the units it is given in
     type: array
@@ -72,3 +80,17 @@ properties:
   forcing_file:
     description: name of the hourly forcing table, default forcing.csv
     type: string
+$defs:
+  channel_table:
+    type: object
+    additionalProperties: false
+    properties:
+      surge: {type: number, minimum: 0}
+      sway: {type: number, minimum: 0}
+      heave: {type: number, minimum: 0}
+      roll: {type: number, minimum: 0}
+      pitch: {type: number, minimum: 0}
+      yaw: {type: number, minimum: 0}
+      acc_x: {type: number, minimum: 0}
+      acc_y: {type: number, minimum: 0}
+      acc_z: {type: number, minimum: 0}

@@ -140,15 +140,36 @@ def sensor_point(cfg: dict, cog) -> np.ndarray:
 
 def run_one(forcing, system, sensor_B, record: str = "history", arrays: dict | None = None):
     """One time-domain run of ``system`` under a prepared ``forcing`` (solver Dataset;
-    ``record`` and ``arrays`` as :func:`mooredsim.solver.run.run_system`)."""
+    ``record`` and ``arrays`` as :func:`mooredsim.solver.run.run_system`), with the
+    ``seed`` and ``hour_index`` of the forcing as attributes (as
+    :func:`mooredsim.solver.run.run_case` sets them): they seed the instrument noise of
+    the sensor chain (:func:`mooredsim.campaign.chain.run_rng`)."""
     from mooredsim.solver.run import run_system
 
-    return run_system(forcing, system, sensor_B=sensor_B, record=record, arrays=arrays)
+    run = run_system(forcing, system, sensor_B=sensor_B, record=record, arrays=arrays)
+    if forcing.ctx is not None:
+        run.attrs.setdefault("seed", int(forcing.ctx.seed))
+        run.attrs.setdefault("hour_index", int(forcing.ctx.hour_index))
+    return run
 
 
 def sensor_config(cfg: dict) -> dict | None:
-    """The instrument chain model output passes through (``campaign.sensor``), if any."""
-    return (cfg.get("campaign") or {}).get("sensor")
+    """The instrument chain model output passes through (``campaign.sensor``), if any.
+
+    Its model part (:func:`mooredsim.campaign.chain.model_sensor`: the deterministic
+    chain and the datasheet noise terms ``noise_density`` / ``drift_density``); empty
+    noise tables are left out, so that a configuration without instrument noise keeps
+    the catalog's parameters (and stores) of before.  The catalog does not read the
+    campaign: the manifest's noise figures and the estimate from the records
+    (:func:`mooredsim.campaign.instrument.instrument_noise`) enter the diagnosis only.
+    """
+    from mooredsim.campaign.chain import model_sensor
+    from mooredsim.campaign.instrument import NOISE_KEYS
+
+    sensor = (cfg.get("campaign") or {}).get("sensor")
+    if sensor is None:
+        return None
+    return {k: v for k, v in model_sensor(sensor).items() if not (k in NOISE_KEYS and not v)}
 
 
 def summarise_run(run: xr.Dataset, analysis_cfg: dict, sensor_cfg: dict | None = None) -> xr.Dataset | None:
@@ -209,12 +230,14 @@ class SensorChain:
     on the arrays of solver runs, set up once per job.
 
     ``model_record(run, sensor_cfg)`` is ``imu_measure`` of the run's motions and
-    sensor acceleration with the deterministic part of ``campaign.sensor``
-    (:func:`mooredsim.campaign.chain.deterministic_sensor`: no noise, drift,
-    quantisation or resampling), i.e. (:mod:`mooredsim.campaign.sensor`): the 6 motions
+    sensor acceleration with the model's part of ``campaign.sensor``
+    (:func:`mooredsim.campaign.chain.model_sensor`: no quantisation or resampling),
+    i.e. (:mod:`mooredsim.campaign.sensor`): the 6 motions
     and 3 accelerations stacked in :data:`mooredsim.conventions.CHANNEL_NAMES` order,
     the gravity leak ``g (Rᵀ e_z − e_z)`` added to the accelerations when
-    ``gravity_leakage``, the Butterworth high-pass (second-order sections, initial
+    ``gravity_leakage``, the instrument's drift and white noise per channel (drawn from
+    :func:`mooredsim.campaign.chain.run_rng` of the run's seed and hour index, channel
+    by channel, drift first: the draws of ``sensor_transfer``), the Butterworth high-pass (second-order sections, initial
     state scaled by the first sample) on the ``highpass`` channels, the record mean
     removed from the ``demean`` channels.  This class performs exactly those operations,
     with the campaign package's own functions (``_resolve``, ``gravity_in_body``), the
@@ -228,11 +251,12 @@ class SensorChain:
     """
 
     def __init__(self, sensor_cfg: dict | None):
-        from mooredsim.campaign.chain import deterministic_sensor
+        from mooredsim.campaign.chain import has_noise, model_sensor
         from mooredsim.campaign.sensor import _resolve
 
-        self.cfg = _resolve(deterministic_sensor(sensor_cfg))
-        if self.cfg["sample_rate_hz"] is not None:  # deterministic_sensor drops it; guard the premise
+        self.cfg = _resolve(model_sensor(sensor_cfg))
+        self.noisy = has_noise(self.cfg)
+        if self.cfg["sample_rate_hz"] is not None:  # model_sensor drops it; guard the premise
             raise CatalogJobError("campaign.sensor: the model chain must not resample (sample_rate_hz)")
         self._sos: dict[float, tuple] = {}
         self._buffer: np.ndarray | None = None
@@ -316,11 +340,23 @@ class SensorChain:
             hi = out
         _stack_transposed(np.ascontiguousarray(q), np.ascontiguousarray(acc), hi)
         hp = self.cfg["highpass"]
-        if hp and hp.get("channels"):
+        if self.noisy or (hp and hp.get("channels")):
             index = run.indexes["time"]
             if index is not self._fs_index:
                 t = np.asarray(var["time"].values, dtype=float)
-                self._fs, self._fs_index = float(1.0 / float(t[1] - t[0])), index
+                self._fs, self._fs_index = float(1.0 / float(np.diff(t)[0])), index
+        if self.noisy:
+            from mooredsim.campaign.chain import run_rng
+
+            rng, fs, n = run_rng(run), self._fs, hi.shape[1]
+            for i, ch in enumerate(CHANNEL_NAMES):  # the draws of sensor_transfer, in its order
+                dq = self.cfg["drift_density"].get(ch, 0.0)
+                if dq > 0:
+                    hi[i] += np.cumsum(rng.normal(0.0, dq * np.sqrt(1.0 / fs), n))
+                s = self.cfg["noise_density"].get(ch, 0.0)
+                if s > 0:
+                    hi[i] += rng.normal(0.0, s * np.sqrt(0.5 * fs), n)
+        if hp and hp.get("channels"):
             sos, zi0 = self._filter(self._fs)
             for ch in hp["channels"]:
                 i = CHANNEL_NAMES.index(ch)

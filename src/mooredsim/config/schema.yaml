@@ -13,6 +13,32 @@ $defs:
   pos: {type: number, exclusiveMinimum: 0}
   nonneg: {type: number, minimum: 0}
   deg360: {type: number, minimum: 0, exclusiveMaximum: 360}
+  highpass:
+    anyOf:
+      - {type: "null"}
+      - type: object
+        additionalProperties: false
+        required: [channels]
+        properties:
+          channels:
+            type: array
+            items: {enum: [surge, sway, heave, roll, pitch, yaw, acc_x, acc_y, acc_z]}
+          order: {enum: [1, 2]}
+          corner_period_s: {type: number, exclusiveMinimum: 0}
+  channel_table:
+    description: channel name -> non-negative number (SI channel units)
+    type: object
+    additionalProperties: false
+    properties:
+      surge: {$ref: "#/$defs/nonneg"}
+      sway: {$ref: "#/$defs/nonneg"}
+      heave: {$ref: "#/$defs/nonneg"}
+      roll: {$ref: "#/$defs/nonneg"}
+      pitch: {$ref: "#/$defs/nonneg"}
+      yaw: {$ref: "#/$defs/nonneg"}
+      acc_x: {$ref: "#/$defs/nonneg"}
+      acc_y: {$ref: "#/$defs/nonneg"}
+      acc_z: {$ref: "#/$defs/nonneg"}
   path: {type: string, minLength: 1}
   name: {type: string, pattern: "^[A-Za-z0-9_]+$"}
   xyz:
@@ -307,7 +333,23 @@ properties:
       max_evals: {type: integer, minimum: 1, default: 8}
       max_evals_shape: {type: integer, minimum: 0, default: 12}
       candidates: {anyOf: [{type: "null"}, {type: array, items: {type: string}}], default: null}
-      sensor: {anyOf: [{type: "null"}, {type: object}], default: null}
+      sensor:
+        description: >-
+          the deterministic sensor chain of the diagnosed model when it differs from
+          campaign.sensor's (null: campaign.sensor); the instrument's noise is set in
+          one place only, campaign.sensor / the manifest / the estimate
+        anyOf:
+          - {type: "null"}
+          - type: object
+            additionalProperties: false
+            properties:
+              gravity_leakage: {type: boolean}
+              highpass: {$ref: "#/$defs/highpass"}
+              demean:
+                type: array
+                items: {enum: [surge, sway, heave, roll, pitch, yaw, acc_x, acc_y, acc_z]}
+              g_m_s2: {type: number, exclusiveMinimum: 0}
+        default: null
       catalog_config_id: {anyOf: [{type: "null"}, {type: integer, minimum: 0}], default: null}
       min_duration_s: {anyOf: [{type: "null"}, {type: number, exclusiveMinimum: 0}], default: null}
       separation:
@@ -350,18 +392,24 @@ properties:
         default: {}
         properties:
           gravity_leakage: {type: boolean, default: false}
-          highpass:
-            anyOf:
-              - {type: "null"}
-              - type: object
-                additionalProperties: false
-                required: [channels]
-                properties:
-                  channels:
-                    type: array
-                    items: {enum: [surge, sway, heave, roll, pitch, yaw, acc_x, acc_y, acc_z]}
-                  order: {enum: [1, 2]}
-                  corner_period_s: {type: number, exclusiveMinimum: 0}
+          highpass: {$ref: "#/$defs/highpass"}
+          noise_density:
+            description: datasheet white-noise density per channel, channel units /sqrt(Hz) (m, rad, m/s2)
+            allOf: [{$ref: "#/$defs/channel_table"}]
+            default: {}
+          drift_density:
+            description: datasheet random-walk drift per channel, channel units /sqrt(s)
+            allOf: [{$ref: "#/$defs/channel_table"}]
+            default: {}
+          noise_estimate:
+            description: estimate of the white-noise density from the records' flat high-frequency floor
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              enabled: {type: boolean, default: true}
+              f_lo_hz: {anyOf: [{type: "null"}, {$ref: "#/$defs/pos"}], default: null}
+              f_hi_hz: {anyOf: [{type: "null"}, {$ref: "#/$defs/pos"}], default: null}
           demean:
             type: array
             items: {enum: [surge, sway, heave, roll, pitch, yaw, acc_x, acc_y, acc_z]}
