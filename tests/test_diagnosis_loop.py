@@ -442,3 +442,72 @@ def test_fender_coulomb_friction_is_a_builtin_effect():
             "except r.EffectError as e:\n    assert 'fender_coulomb_friction.v_reg_ms' in str(e); print('ok')")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.strip() == "ok", out.stderr[-2000:]
+
+
+#: the synthetic campaign's IMU (config/truth.yaml): white noise per channel, SI /√Hz
+TRUTH_IMU_NOISE = {"surge": 0.002, "sway": 0.002, "heave": 0.002, "roll": 2e-5, "pitch": 2e-5, "yaw": 2e-5,
+                   "acc_x": 5e-4, "acc_y": 5e-4, "acc_z": 5e-4}
+
+
+def test_instrument_noise_in_the_model_removes_the_acc_z_too_low_residual(setup, prepared):
+    """No hidden effect, but the truth is measured by a noisy IMU (the synthetic
+    campaign's densities).  A model compared without the instrument's noise finds acc_z
+    in the moored_natural band several times too low (the measured energy there is the
+    IMU's white noise) and says so; the model carrying the noise estimated from the
+    measured records' own high-frequency floor (no figure given) matches it within the
+    noise floor, the words do not blame the physics for it, and they say what the
+    instrument explains.  (15-min records, 5 seeds: the moored_natural band has 6 Welch
+    bins, so the ×2.4 deficit without the noise is z ≈ 1.5 there.)"""
+    from mooredsim.campaign.instrument import band_noise_energy, chain_with_noise, instrument_noise
+    from mooredsim.diagnosis import residuals as Z
+
+    sc = SY.Scenario("none_noisy_imu", None, {}, {"noise_density": TRUTH_IMU_NOISE})
+    eff, sen = sc.truth(setup.effects, setup.sensor_cfg)
+    ms = copy.copy(setup)
+    ms.seeds = [TRUTH_SEED]
+    records: dict = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        measured = SG.simulate_features(ms, eff, sen, records=records).isel(seed=0, drop=True)
+    noise = instrument_noise(setup.sensor_cfg, None, {h: r[TRUTH_SEED] for h, r in records.items()})
+    print("estimated / planted density:", {ch: (round(e["density"] / TRUTH_IMU_NOISE[ch], 3) if e["density"]
+                                                else e["reasons"]) for ch, e in noise["estimate"].items()})
+    assert set(noise["source"]["noise_density"].values()) == {"estimated"}
+    assert abs(noise["noise_density"]["acc_z"] / 5e-4 - 1.0) < 0.1  # 15-min records: ~3 % per hour
+    noisy = chain_with_noise(setup.sensor_cfg, noise)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        base_noisy = SG.simulate_features(setup, sensor_cfg=noisy)
+    f = "acc_z|moored_natural"
+    out = {}
+    for label, base, sensor in (("without", prepared.baseline, setup.sensor_cfg), ("with", base_noisy, noisy)):
+        sigma = Z.noise_scale(base)
+        z = Z.residual_z(measured, base, sigma)
+        rmap = Z.residual_map(z, measured, base, instrument=band_noise_energy(sensor, setup.bands), sigma=sigma)
+        out[label] = (float(np.exp((measured.sel(feature=f) - base.mean("seed").sel(feature=f)).mean("hour"))),
+                      float(z.sel(feature=f).median()), " ".join(W.describe_residual(rmap, setup.bands)), rmap)
+    ratio0, z0, words0, _ = out["without"]
+    ratio1, z1, words1, rmap1 = out["with"]
+    print("acc_z|moored_natural measured/model energy: without noise %.2f (z %.2f), with %.2f (z %.2f)"
+          % (ratio0, z0, ratio1, z1))
+    assert ratio0 > 2.0 and z0 > 1.0, out["without"][:3]
+    assert abs(np.log(ratio1)) < np.log(1.5) and abs(z1) < 2.0, out["with"][:3]
+    assert not re.search(r"acc_z[^;]*moored_natural[^;]*too low", words1), words1
+    # the instrument's floor of the cell is the estimated density over the band
+    b = next(x for x in setup.bands if x.name == "moored_natural")
+    e_ins = float(rmap1["instrument_energy"].sel(channel="acc_z", band="moored_natural"))
+    assert e_ins == pytest.approx(noise["noise_density"]["acc_z"] ** 2 * (b.f_hi - b.f_lo), rel=1e-12)
+    assert "estimated: surge" in W.instrument_sentence(rmap1, noise["source"])
+
+
+def test_words_never_blame_the_physics_for_a_cell_within_the_instrument_noise():
+    """A consistent 4× deficit (z = 6) in cells whose measured energy stands only 1 σ
+    above the instrument's own noise is not said of the physics; the same deficit 10 σ
+    above the instrument is; the instrument sentence names the cells it explains."""
+    r = _rmap(6.0)
+    r["above_instrument_z"] = xr.full_like(r["z"], 1.0)
+    assert W.describe_residual(r) == []
+    assert "surge, sway and heave in the infragravity band" in W.instrument_sentence(r)
+    r["above_instrument_z"] = xr.full_like(r["z"], 10.0)
+    assert W.describe_residual(r)[0].startswith("surge and sway energy in the infragravity band")
+    assert W.instrument_sentence(r) == ""

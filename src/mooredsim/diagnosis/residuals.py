@@ -238,13 +238,23 @@ def joint_error(z: xr.DataArray) -> float:
     return float(np.mean(v * v))
 
 
-def residual_map(z: xr.DataArray, measured: xr.DataArray, model: xr.DataArray, hour_events=None) -> xr.Dataset:
+def residual_map(z: xr.DataArray, measured: xr.DataArray, model: xr.DataArray, hour_events=None, *,
+                 instrument: dict | None = None, sigma: xr.DataArray | None = None) -> xr.Dataset:
     """The band × channel × hour residual map.
 
     Returns a Dataset with ``z`` (hour, channel, band) in noise-floor units and
     ``log_ratio`` (hour, channel, band) = ln(measured / model-mean energy), plus the
     targeted features' z (hour, targeted).  ``hour_events`` (optional sequence aligned
     with ``hour``) adds an ``event`` coordinate.
+
+    ``instrument`` ({(channel, band): energy}, :func:`mooredsim.campaign.instrument.band_noise_energy`
+    of the model's sensor chain) adds ``instrument_energy`` (channel, band) and
+    ``above_instrument_z`` (hour, channel, band): ``(ln E_measured − ln E_instrument) /
+    (σ_f √(1 + 1/n_s))``, how far the measured energy stands above what the instrument
+    alone puts into the cell, in the units of ``z`` (``sigma``: the noise scale, default
+    :func:`noise_scale` of ``model``); +inf where the instrument adds nothing.  A cell
+    whose measured energy is not above the instrument's by the margin a residual needs
+    to count is not evidence about the physics (:mod:`mooredsim.diagnosis.words`).
     """
     band_feats = [f for f in z["feature"].values if str(f) not in TARGETED]
     chans = list(dict.fromkeys(str(f).split("|")[0] for f in band_feats))
@@ -267,6 +277,20 @@ def residual_map(z: xr.DataArray, measured: xr.DataArray, model: xr.DataArray, h
         },
         coords={"hour": hours, "channel": chans, "band": bnames},
     )
+    if instrument is not None:
+        sig = noise_scale(model) if sigma is None else sigma
+        n = model.sizes["seed"]
+        e_ins = np.array([[float(instrument.get((c, b), 0.0)) for b in bnames] for c in chans])
+        m_log = grid(measured.sel(hour=z["hour"], feature=z["feature"]).transpose("hour", "feature"))
+        s_grid = grid(xr.broadcast(sig.sel(feature=z["feature"]), z)[0].transpose("hour", "feature"))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            above = np.where(e_ins[None] > 0, (m_log - np.log(np.where(e_ins > 0, e_ins, 1.0))[None])
+                             / (s_grid * np.sqrt(1.0 + 1.0 / n)), np.inf)
+        ds["instrument_energy"] = (("channel", "band"), e_ins,
+                                   {"units": "channel unit squared",
+                                    "long_name": "energy the instrument's noise terms put into the band"})
+        ds["above_instrument_z"] = (("hour", "channel", "band"), above,
+                                    {"units": "1", "long_name": "measured energy above the instrument's, in noise-floor units"})
     tf = [f for f in TARGETED if f in set(map(str, z["feature"].values))]
     if tf:
         ds["z_targeted"] = (("hour", "targeted"), z.sel(feature=tf).values, {"units": "1"})

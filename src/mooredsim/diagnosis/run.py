@@ -51,7 +51,7 @@ DEFAULTS = {
     "max_evals": 8,  # solver evaluations of the strength calibration (×seeds×hours runs each)
     "max_evals_shape": 12,  # evaluations of the joint search over strength + shape parameters (0: strength only)
     "candidates": None,  # subset of the library (names); None: all not already in the model
-    "sensor": None,  # the model's sensor chain (mooredsim.campaign.sensor); None: campaign.sensor
+    "sensor": None,  # the deterministic sensor chain of the model; None: campaign.sensor's (noise: model_sensor_for)
     "catalog_config_id": None,  # mooring configuration of the model; None: catalog.reference Opt. 1 / row 0
     "min_duration_s": None,  # shortest gap-free record accepted (campaign loader); None: its default
     # step 4 of mooredsim.diagnosis.rank: the top candidate must beat the runner-up
@@ -307,7 +307,10 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
     base, sigma, null, S, used = (prepared.baseline, prepared.sigma, prepared.null, prepared.signatures,
                                   prepared.candidates)
     z = Z.residual_z(measured, base, sigma)
-    rmap = Z.residual_map(z, measured, base, hour_events=hour_events)
+    from mooredsim.campaign.instrument import band_noise_energy
+
+    rmap = Z.residual_map(z, measured, base, hour_events=hour_events,
+                          instrument=band_noise_energy(setup.sensor_cfg, setup.bands), sigma=sigma)
     labels = [str(x) for x in S["candidate"].values]
     ranking = R.detect_and_rank(z, S, null, signed=[lab for lab, c in zip(labels, used) if c.signed], alpha=alpha,
                                 separate=bool(separation["enabled"]), separation_alpha=separation["alpha"],
@@ -363,7 +366,10 @@ def _diagnose(setup: SG.Setup, measured: xr.DataArray, *, alpha, do_calibrate, m
         name = SG.base_name(lab)
         hist.append(H.entry(f"  tie-break ({len(c['seeds'])} seeds): + {name} calibrated ({_params_text(c['parameters'])})",
                             c["effects"], c["error_after"], floor, extra={"sensor": c["sensor"]}))
-    text = W.summary_text(rmap, ranking, setup.bands, calib)
+    instrument = getattr(setup, "instrument", None)
+    text = W.summary_text(rmap, ranking, setup.bands, calib,
+                          instrument=(instrument or {}).get("source") if instrument else
+                          _configured_sources(setup.sensor_cfg))
     d = Diagnosis(setup, measured, base, sigma, z, rmap, S, used, ranking, calib, hist, text, bha=bha,
                   dosed_error=dosed)
     d.summary = summary_of(d)
@@ -441,6 +447,37 @@ def _tie_break(cal_setup: SG.Setup, measured, sigma, null, ranking: R.Ranking, b
         final["residual_z"] = Z.residual_z(measured, F, sigma)
         final["seeds"] = list(cal_setup.seeds)
     return final, {lab: c for lab, c in cals.items() if lab != winner}
+
+
+def _configured_sources(sensor_cfg: dict) -> dict | None:
+    """The noise sources of a setup built without :func:`model_sensor_for` (all given)."""
+    nd = {ch: "the model's sensor chain" for ch, v in (sensor_cfg.get("noise_density") or {}).items() if v > 0}
+    return {"noise_density": nd} if nd else None
+
+
+def model_sensor_for(cfg: dict, diagnosis_sensor: dict | None, manifest: dict | None = None,
+                     records: dict | None = None) -> tuple[dict, dict]:
+    """The diagnosed model's sensor chain and its instrument noise (one source).
+
+    The deterministic chain is ``diagnosis.sensor`` when set, else ``campaign.sensor``'s;
+    the instrument's noise terms come from one place,
+    :func:`mooredsim.campaign.instrument.instrument_noise` (the manifest, else
+    ``campaign.sensor``'s datasheet figures, else the estimate from the measured
+    ``records``).  ``diagnosis.sensor`` cannot carry noise terms (a ValueError names the
+    key and where it belongs).  Returns (sensor configuration, instrument noise)."""
+    from mooredsim.campaign.chain import FIELD_KEYS, deterministic_sensor
+    from mooredsim.campaign.instrument import NOISE_KEYS, chain_with_noise, instrument_noise
+
+    base = dict((cfg.get("campaign") or {}).get("sensor") or {})
+    if diagnosis_sensor is not None:
+        bad = sorted(set(diagnosis_sensor) & set(NOISE_KEYS + FIELD_KEYS + ("noise_estimate",)))
+        if bad:
+            raise ValueError(f"diagnosis.sensor.{bad[0]}: the instrument's noise and sampling are set in one place, "
+                             f"campaign.sensor.{bad[0]} (or the campaign manifest, or estimated from the records); "
+                             "diagnosis.sensor holds the deterministic chain only")
+    det = deterministic_sensor(diagnosis_sensor if diagnosis_sensor is not None else base)
+    noise = instrument_noise(base, manifest, records)
+    return chain_with_noise(det, noise), noise
 
 
 def _params_text(params: dict) -> str:
@@ -569,18 +606,21 @@ def diagnose_campaign(cfg: dict, hydro_path, campaign_folder, outdir, *, diagnos
     if config_id is None and optimum_json:
         config_id = int(json.loads(Path(optimum_json).read_text())["optimum_config_id"])
     row = catalog_row_for(cfg, config_id)
+    records = {h["hour_id"]: max(camp.segments.get(h["hour_id"]) or [camp.records[h["hour_id"]]],
+                                 key=lambda r: r.sizes["time"]) for h in hours}
+    sensor_cfg, noise = model_sensor_for(cfg, st["sensor"], camp.manifest, records)
     setup = build_setup(cfg, hydro, hours, row, seeds=seeds_for(cfg, int(st["n_seeds"])),
-                        sensor_cfg=(st["sensor"] if st["sensor"] is not None
-                                    else (cfg.get("campaign") or {}).get("sensor", {})),
-                        duration_s=dur, segment_s=st["segment_s"])
+                        sensor_cfg=sensor_cfg, duration_s=dur, segment_s=st["segment_s"])
+    setup.instrument = noise  # type: ignore[attr-defined]
     measured = measured_features(camp, setup)
     d = diagnose(setup, measured, alpha=float(st["alpha"]), do_calibrate=bool(st["calibrate"]),
                  max_evals=int(st["max_evals"]), max_evals_shape=int(st["max_evals_shape"]), candidate_names=st["candidates"],
                  user_modules=cfg["simulation"].get("user_effect_modules") or (),
                  hour_events=[h.get("event", "") for h in hours],
                  separation=st["separation"], tie_break=st["tie_break"],
-                 measured_records={h: max(camp.segments.get(h) or [camp.records[h]], key=lambda r: r.sizes["time"])
-                                   for h in setup.hour_ids}, workers=workers)
+                 measured_records={h: records[h] for h in setup.hour_ids}, workers=workers)
+    # the instrument's noise terms of the model and where each came from
+    d.summary["instrument"] = {k: noise[k] for k in ("noise_density", "drift_density", "source", "estimate")}
     write_diagnosis(d, outdir, ledger=ledger, figures=figures)
     if ledger:
         # the method's own validation (hit rate, error reductions, false alarms of the

@@ -46,6 +46,8 @@ from typing import Any, Mapping
 import numpy as np
 import xarray as xr
 
+from mooredsim.campaign.instrument import SENSOR_STREAM as _SENSOR_STREAM
+from mooredsim.campaign.instrument import noise_rng
 from mooredsim.effects import registry
 
 from . import effects as _diagnosis_effects  # noqa: F401  (registers fender_hysteresis)
@@ -54,8 +56,9 @@ from .bands import Band
 
 log = logging.getLogger("mooredsim")
 
-#: random stream of the sensor noise (conventions: fixed stream per process)
-SENSOR_STREAM = 9
+#: random stream of the sensor noise: the one of the model's sensor chain
+#: (:data:`mooredsim.campaign.instrument.SENSOR_STREAM`)
+SENSOR_STREAM = _SENSOR_STREAM
 
 
 #: smallest signal-to-noise ratio of a signature (module docstring): cosine 0.95 between
@@ -242,16 +245,19 @@ class Setup:
 
 
 def _sensor_rng(seed: int, hour_index: int) -> np.random.Generator:
-    ss = np.random.SeedSequence([int(seed), int(hour_index), SENSOR_STREAM])
-    return np.random.Generator(np.random.PCG64(ss))
+    return noise_rng(seed, hour_index)
 
 
 def measured_record(run: xr.Dataset, sensor_cfg: Mapping, seed: int, hour_index: int) -> xr.DataArray:
-    """A solver run as the IMU reports it (:func:`mooredsim.campaign.sensor.imu_measure`)."""
+    """A solver run as the IMU reports it (:func:`mooredsim.campaign.sensor.imu_measure`),
+    its noise drawn from :func:`mooredsim.campaign.instrument.noise_rng` of (seed, hour
+    index): for a model chain the numbers of :func:`mooredsim.campaign.chain.model_record`."""
+    from mooredsim.campaign.chain import SETTING_KEYS
     from mooredsim.campaign.sensor import imu_measure
 
     sensor_b = np.asarray(run.attrs.get("sensor_B_m", (0.0, 0.0, 0.0)), float)
-    return imu_measure(run["motion"], sensor_b, dict(sensor_cfg), rng=_sensor_rng(seed, hour_index),
+    cfg = {k: v for k, v in dict(sensor_cfg).items() if k not in SETTING_KEYS}
+    return imu_measure(run["motion"], sensor_b, cfg, rng=_sensor_rng(seed, hour_index),
                        acc_body=run["acceleration_sensor"])
 
 

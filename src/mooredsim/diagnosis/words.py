@@ -39,6 +39,31 @@ def _where(hours_hit: list[str], events: dict[str, list[str]]) -> str:
     return f"in {len(hours_hit)} of {total} hours"
 
 
+def instrument_sentence(rmap: xr.Dataset, instrument: dict | None = None, *, z_cell: float = 3.0) -> str:
+    """What the instrument explains: the channel × band cells whose measured energy
+    (median over hours) is within the instrument's noise (``above_instrument_z`` <
+    ``z_cell``), and where the noise figures come from (``instrument``: the ``source``
+    mapping of :func:`mooredsim.campaign.instrument.instrument_noise`)."""
+    parts = []
+    if "above_instrument_z" in rmap:
+        med = rmap["above_instrument_z"].median("hour")
+        for b in rmap["band"].values:
+            chans = [str(c) for c in rmap["channel"].values if float(med.sel(channel=c, band=b)) < z_cell]
+            if chans:
+                parts.append(f"{_join(chans)} in the {b} band")
+    src = ""
+    if instrument:
+        by = {}
+        for ch, where in (instrument.get("noise_density") or {}).items():
+            by.setdefault(where, []).append(ch)
+        if by:
+            src = " (noise density from " + "; ".join(f"{w}: {_join(chs)}" for w, chs in by.items()) + ")"
+    if not parts:
+        return f"The model carries the instrument's noise{src}." if src else ""
+    return (f"The model carries the instrument's noise{src}; the measured energy of {_join(parts)} is within "
+            "that noise and is not taken as evidence about the physics.")
+
+
 def describe_residual(rmap: xr.Dataset, bands=None, *, z_cell: float = 3.0, max_sentences: int = 4) -> list[str]:
     """Sentences about the strongest consistent residuals of a residual map.
 
@@ -48,6 +73,11 @@ def describe_residual(rmap: xr.Dataset, bands=None, *, z_cell: float = 3.0, max_
     ``|median z over hours| ≥ z_cell``, strongest first.
     """
     z = rmap["z"]
+    if "above_instrument_z" in rmap:
+        # a cell whose measured energy does not stand above the instrument's own noise
+        # by the margin a residual needs is what the instrument explains: never said of
+        # the physics (listed by :func:`instrument_sentence`)
+        z = z.where(rmap["above_instrument_z"] >= z_cell, 0.0)
     lr = rmap["log_ratio"]
     hours = [str(h) for h in rmap["hour"].values]
     ev = [str(e) for e in rmap["event"].values] if "event" in rmap.coords else [""] * len(hours)
@@ -167,10 +197,16 @@ def describe_ranking(ranking: Ranking) -> str:
     return msg
 
 
-def summary_text(rmap: xr.Dataset, ranking: Ranking, bands=None, calibration: dict | None = None) -> str:
-    """The diagnosis in a few sentences (residual, verdict, calibration)."""
+def summary_text(rmap: xr.Dataset, ranking: Ranking, bands=None, calibration: dict | None = None,
+                 instrument: dict | None = None) -> str:
+    """The diagnosis in a few sentences (residual, verdict, calibration; the instrument's
+    share first when the model carries its noise, ``instrument`` as in
+    :func:`instrument_sentence`)."""
     parts = describe_residual(rmap, bands)
     lines = []
+    ins = instrument_sentence(rmap, instrument)
+    if ins:
+        lines.append(ins)
     if parts:
         lines.append("; ".join(parts) + ".")
     else:
