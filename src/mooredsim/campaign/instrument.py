@@ -32,24 +32,26 @@ terms put into a frequency band (the instrument's floor of the diagnosis).
 
 Estimator of the white-noise density
 ------------------------------------
-Above the ship's response (a 159-m ship has no first-order response at periods under
-~2 s) and below the loader's anti-aliasing pass-band edge (half the Nyquist frequency of
-the record's step, :func:`mooredsim.campaign.format.antialias_fir`) a record's PSD is
-the instrument's white floor ``n²``.  Per channel, the Welch PSD (Hann, 50 % overlap,
-segments of ``segment_s``) is formed on the band ``[f_lo_hz, f_hi_hz]``
-(default ``[0.6 Hz, 0.45 f_Nyquist]``); its median over the band's bins, divided by the
-median of a χ²_ν/ν variable (ν ≈ 1.89 K for K Hann segments at 50 % overlap;
-Percival & Walden 1993, *Spectral analysis for physical applications*, Eq. 292b), is
-the estimate of ``n²``.  The median, not the mean, so that a residual physical peak in
-a few bins does not bias it.  Its relative standard error would be
-``1.25 √(2/ν) / √k`` for ``k`` independent bins (1.25: the median's efficiency against
-the mean), half that for ``n``; adjacent Hann bins are correlated, and measured over 40
-realisations of a 1-h record at 0.2 s (k = 53, ν = 134) the estimate of ``n`` has a
-mean of 1.000 and a standard deviation of 1.5 % of the planted density
-(``tests/test_instrument.py`` holds it to 5 %, about 3 σ).  The band is also checked for flatness: the ratio of the
-medians of its upper and lower halves (1 for white noise) is returned, and an estimate
-whose ratio falls outside [1/2, 2] (physics or a filter still shaping the band) is not
-used (the channel then carries no estimated noise and the result says why).
+Above the ship's first-order response and below the loader's anti-aliasing pass-band
+edge (half the Nyquist frequency of the record's step,
+:func:`mooredsim.campaign.format.antialias_fir`) a record's PSD is the instrument's
+white floor ``n²`` plus what is left of the response's tail, which falls steeply with
+frequency.  Per channel, the Welch PSD (Hann, 50 % overlap, segments of ``segment_s``)
+on the band ``[f_lo_hz, f_hi_hz]`` (default ``[0.6 Hz, 0.45 f_Nyquist]``: 0.6–1.125 Hz at
+0.2 s) is fitted by ``P(f) = n² + A f^-α`` (``n², A ≥ 0``; α from 2 to 12, the one of
+least residual), in relative error, since the χ² scatter of a PSD estimate is
+proportional to its mean (weights 1/P, then 1/fit).  ``n`` is the estimate; where the
+tail still exceeds the floor at the band's top the floor cannot be separated and no
+estimate is made (the result says why).  A drift cannot be seen in a high-frequency
+floor and is never estimated.
+
+Measured (``tests/test_instrument.py``): on a 1-h record at 0.2 s with the synthetic
+campaign's densities (40 realisations) the estimate has a mean of 0.99 and a standard
+deviation of 1.5–1.9 % of the planted density, held to 6 % (about 3 σ) by the test.  On
+the study's own model runs (15-min records of two energetic hours) the acceleration
+response still reaches into the band: the estimates were 0.92–1.07 of the planted
+density for eight channels and 1.31 for acc_y, whose tail is strongest.  Give the
+datasheet or calibration figure where it exists.
 """
 
 from __future__ import annotations
@@ -73,8 +75,6 @@ F_ESTIMATE_LO_HZ = 0.6
 #: default upper edge of the estimator's band as a fraction of the record's Nyquist
 #: frequency: below the loader's anti-aliasing pass-band edge (0.5)
 F_ESTIMATE_HI_NYQUIST = 0.45
-#: the flatness test of the estimator's band (ratio of upper-half to lower-half medians)
-FLATNESS_LIMITS = (0.5, 2.0)
 
 
 class InstrumentError(ValueError):
@@ -114,8 +114,10 @@ def estimate_noise_density(record, *, f_lo_hz: float | None = None, f_hi_hz: flo
     """White-noise density per channel from a record's flat high-frequency floor.
 
     ``record``: DataArray (channel, time), SI, uniformly sampled and finite.  Returns
-    ``{channel: {"density": n (units/√Hz) or None, "flatness": ratio, "n_bins": k,
-    "band_hz": [lo, hi], "reason": text or None}}`` (module docstring).
+    ``{channel: {"density": n (units/√Hz) or None, "flatness": upper/lower-half median
+    ratio (1 for white noise), "tail_share": the tail's share of the fit at the band's
+    top, "tail_exponent": α, "n_bins": k, "band_hz": [lo, hi], "reason": text or None}}``
+    (module docstring).
     """
     from scipy import signal
 
