@@ -511,3 +511,53 @@ def test_words_never_blame_the_physics_for_a_cell_within_the_instrument_noise():
     r["above_instrument_z"] = xr.full_like(r["z"], 10.0)
     assert W.describe_residual(r)[0].startswith("surge and sway energy in the infragravity band")
     assert W.instrument_sentence(r) == ""
+
+
+def test_one_hour_no_effect_campaign_with_a_noisy_imu_is_matched_once_the_model_carries_the_noise(
+        study_cfg, coarse_db):
+    """The issue's case on 1-h records (hours A1, B1: the calm sea states where the ship
+    barely accelerates; model = truth physics, first-order waves, slow drift, wind; 5
+    seeds; the truth seed is not among them) measured by the synthetic campaign's IMU.
+    Without the instrument's noise the model's acc_z energy in the moored_natural band
+    is far too low (measured ≈ 70–150× the model there, z > 10) and the words blame the
+    physics for it; with the noise estimated from the records (within 5 % of the planted
+    densities on 1-h records) the cell is matched within the noise (|z| < 3, ratio within
+    1.5), the words name no acc_z cell, and the joint error falls to the noise floor's
+    order (< 2; it is ≈ 16 without)."""
+    from mooredsim.campaign.instrument import band_noise_energy, chain_with_noise, instrument_noise
+    from mooredsim.config.hours import hour_record, read_hours
+    from mooredsim.diagnosis import residuals as Z
+
+    cfg = copy.deepcopy(study_cfg)
+    cfg["simulation"].update(ramp_s=60.0, effects={"first_order_waves": {}, "slow_drift": {}, "wind": {}})
+    hours = [hour_record(r) for _, r in read_hours(cfg["hours_table"]).iterrows() if r["hour_id"] in ("A1", "B1")]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        su = DR.build_setup(cfg, coarse_db, hours, DR.catalog_row_for(cfg), seeds=DR.seeds_for(cfg, 5),
+                            sensor_cfg={"gravity_leakage": False}, duration_s=3600.0)
+        eff, sen = SY.Scenario("none_noisy_imu", None, {}, {"noise_density": TRUTH_IMU_NOISE}).truth(
+            su.effects, su.sensor_cfg)
+        ms = copy.copy(su)
+        ms.seeds = [TRUTH_SEED]
+        records: dict = {}
+        measured = SG.simulate_features(ms, eff, sen, records=records).isel(seed=0, drop=True)
+        noise = instrument_noise(su.sensor_cfg, None, {h: r[TRUTH_SEED] for h, r in records.items()})
+        for ch, n in TRUTH_IMU_NOISE.items():
+            assert abs(noise["noise_density"][ch] / n - 1.0) < 0.05, (ch, noise["estimate"][ch])
+        noisy = chain_with_noise(su.sensor_cfg, noise)
+        out = {}
+        for label, sensor in (("without", su.sensor_cfg), ("with", noisy)):
+            base = SG.simulate_features(su, sensor_cfg=sensor)
+            sigma = Z.noise_scale(base)
+            z = Z.residual_z(measured, base, sigma)
+            rmap = Z.residual_map(z, measured, base, instrument=band_noise_energy(sensor, su.bands), sigma=sigma)
+            f = "acc_z|moored_natural"
+            ratio = np.exp((measured.sel(feature=f) - base.mean("seed").sel(feature=f)).values)
+            out[label] = (ratio, z.sel(feature=f).values, Z.joint_error(z), " ".join(W.describe_residual(rmap, su.bands)))
+    print({k: (np.round(v[0], 2), np.round(v[1], 2), round(v[2], 2)) for k, v in out.items()})
+    r0, z0, e0, w0 = out["without"]
+    r1, z1, e1, w1 = out["with"]
+    assert np.all(r0 > 10.0) and np.all(z0 > 10.0) and e0 > 8.0, out["without"]
+    assert re.search(r"acc_z[^;]*moored_natural[^;]*too low", w0), w0
+    assert np.all(np.abs(np.log(r1)) < np.log(1.5)) and np.all(np.abs(z1) < 3.0), out["with"]
+    assert e1 < 2.0 and "acc_z" not in w1, out["with"]
