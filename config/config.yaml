@@ -88,6 +88,8 @@ hydro:
     max_order: 16              # states per coupling at most (the fits use 4-14 on the study hull)
     impedance_error_max: 0.03  # RAO error ~ impedance error, to first order: the 3 % RAO target
     damping_error_max: 0.03    # of max B_ii: the decrement error where B is small (roll) stays ~ 3 %, within the 10 % target
+    impedance_error_target: 0.01  # what the fit aims at (orders grow to meet it): 1 % of the 3 % target
+    damping_error_target: 0.02    # likewise for the damping error
     passivity_eig_min: -1.0e-9 # realised damping matrix positive semidefinite at every omega (round-off: B(0) = 0 exactly)
 
 simulation:

@@ -30,7 +30,7 @@ def test_sweep_params_exclude_memory_fit_and_non_hull_ship_data():
     for key in ("lpp_m", "beam_m", "draught_m", "hull", "gm_m", "radii_of_gyration_m"):
         assert key in sweep["ship"], key
     memory = dict(rules["hydro_database"].params.items())
-    assert memory["state_space"]["impedance_error_max"] == 0.01 and "memory_s" in memory["retardation"]
+    assert memory["state_space"]["impedance_error_max"] == 0.03 and "memory_s" in memory["retardation"]
     assert "dt_s" in memory
     assert [Path(p).name for p in rules["hydro_database"].input] == ["sweep.nc"]
 

@@ -177,6 +177,8 @@ properties:
           max_order: {type: integer, minimum: 2, maximum: 30, default: 16}
           impedance_error_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.03}
           damping_error_max: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.03}
+          impedance_error_target: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.01}
+          damping_error_target: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.02}
           passivity_eig_min: {type: number, minimum: -1, maximum: 0, default: -1.0e-9}
   simulation:
     type: object

@@ -406,13 +406,16 @@ def _add_state_space(ds: xr.Dataset, hydro: dict, log) -> None:
     ss = hydro["state_space"]
     max_order = int(ss["max_order"])
     ez_max, eb_max = float(ss["impedance_error_max"]), float(ss["damping_error_max"])
+    # the fit aims at its targets (orders grow until they are met, up to max_order); the
+    # build fails only above the acceptance limits
+    ez_aim, eb_aim = float(ss["impedance_error_target"]), float(ss["damping_error_target"])
     eig_min = float(ss["passivity_eig_min"])
     K = ds["retardation_kernel"].values
     t = ds["time_lag"].values
     pairs = symmetric_couplings(K, ds["radiating_dof"].values)
     omega, H, Z, Bmax, band, om_t, H_t = radiation_fit_data(ds)
-    res = fit_radiation(omega, H, Z, Bmax, pairs, max_order=max_order, impedance_error_max=ez_max,
-                        damping_error_max=eb_max, band=band, omega_tail=om_t, H_tail=H_t, log=log)
+    res = fit_radiation(omega, H, Z, Bmax, pairs, max_order=max_order, impedance_error_max=ez_aim,
+                        damping_error_max=eb_aim, band=band, omega_tail=om_t, H_tail=H_t, log=log)
     n = len(pairs)
     width = max([res["order"][p] for p in pairs] + [1])
     sA = np.zeros((n, width, width))
