@@ -135,6 +135,9 @@ def test_caisson_database_records_the_missing_drift_and_breaks_the_135_225_symme
     cfg["hydro"].update(n_omega=3, omega_min_rad_s=2 * np.pi / 14, omega_max_rad_s=2 * np.pi / 8,
                         wave_direction_step_deg=45.0)
     cfg["hydro"]["caissons"] = {"enabled": True, "panel_size_m": 8.0, "damping_lid_epsilon": 0.05}
+    # three frequencies carry no radiation fit worth judging: this test is about the berth
+    # model's records, the fit's accuracy is tested on full sweeps (test_radiation_fit.py)
+    cfg["hydro"]["state_space"].update(impedance_error_max=1.0, damping_error_max=1.0)
     ds = build_database(cfg)
     assert ds.attrs["berth_model"] == "caissons" and ds.attrs["mean_drift_computed"] == 0
     assert np.all(ds["mean_drift_force"].values == 0)
