@@ -170,8 +170,10 @@ def test_bhattacharyya_identical_disjoint_and_joint_is_mean_of_27():
     q = rng.random((27, 101))
     q /= q.sum(axis=1, keepdims=True)
     np.testing.assert_allclose(pdfs.bhattacharyya(p, p), 1.0, rtol=1e-14)
-    a = np.zeros((1, 10)); a[0, :5] = 0.2
-    b = np.zeros((1, 10)); b[0, 5:] = 0.2
+    a = np.zeros((1, 10))
+    a[0, :5] = 0.2
+    b = np.zeros((1, 10))
+    b[0, 5:] = 0.2
     assert pdfs.bhattacharyya(a, b)[0] == 0.0
     bc = pdfs.bhattacharyya(p, q)
     concat = np.sqrt((p.ravel() / 27) * (q.ravel() / 27)).sum()
@@ -248,7 +250,8 @@ def test_spectral_skill_normalisations():
     np.testing.assert_allclose(double["nrmse"], 0.0, atol=1e-12)
     assert np.all(double["corr"] < 0.9)
     x = y * (1 + 0.3 * np.sin(np.arange(199) / 10.0))
-    k = np.ones((9, 1)); k[4] = 1e6
+    k = np.ones((9, 1))
+    k[4] = 1e6
     a = spectra.spectral_skill(x, y, df)
     b = spectra.spectral_skill(x * k, y * k, df)
     assert b["corr_joint"] == pytest.approx(a["corr_joint"], rel=1e-12)

@@ -18,7 +18,6 @@ from typing import Callable
 import numpy as np
 import pandas as pd
 import pytest
-import xarray as xr
 import yaml
 
 from mooredsim.campaign.check import blocking_problems, check_campaign

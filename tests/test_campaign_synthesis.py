@@ -73,7 +73,7 @@ def test_truth_file_errors_name_the_key(tmp_path):
 def test_synthetic_campaign_loads_clean_is_reproducible_and_carries_the_hidden_effect(small, coarse_db, tmp_path):
     cfg, truth = small
     s1 = synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c1")
-    s2 = synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c2")
+    synthesize_campaign(cfg, truth, coarse_db, tmp_path / "c2")
     assert sorted(s1["hours"]) == ["B1", "E1"] and s1["sampling_rate_hz"] == pytest.approx(10.0)
     camp = load_campaign(tmp_path / "c1", cfg["simulation"]["dt_s"], min_duration_s=1500.0,
                          lpp_m=cfg["ship"]["lpp_m"])

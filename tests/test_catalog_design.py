@@ -48,11 +48,11 @@ def test_catalog_columns_cover_every_line_and_fender(cat):
 
 
 def test_catalog_uses_exactly_the_values_of_table3(cat):
-    d = set(np.unique(cat[[f"{l}_diameter_mm" for l in LINES]].to_numpy()))
+    d = set(np.unique(cat[[f"{ln}_diameter_mm" for ln in LINES]].to_numpy()))
     assert d == {64, 68, 72, 75}
-    p = set(np.unique(cat[[f"{l}_pretension_kN" for l in LINES]].to_numpy()))
+    p = set(np.unique(cat[[f"{ln}_pretension_kN" for ln in LINES]].to_numpy()))
     assert p == {0, 20, 30, 50, 60, 70, 100, 120, 150, 180, 200}
-    c = set(np.unique(cat[[f"{l}_curve" for l in LINES]].to_numpy()))
+    c = set(np.unique(cat[[f"{ln}_curve" for ln in LINES]].to_numpy()))
     assert c == {"high_new", "high_used", "low_new", "low_used"}
     h = set(np.unique(cat[[f"{f}_hysteresis_pct" for f in FENDERS]].to_numpy()))
     assert h == {0, 10, 20}

@@ -18,7 +18,7 @@ from mooredsim.catalog.jobs import store_analysis_cfg
 from mooredsim.catalog.skill import SkillError, cut_band, score_stores, skill_frame
 from mooredsim.catalog.store import (STORE_F_MAX_HZ, ChunkAccumulator, StoreError, chunk_ids, chunk_name,
                                      open_store, write_store)
-from mooredsim.conventions import CHANNEL_NAMES, DOFS
+from mooredsim.conventions import DOFS
 
 ANALYSIS = {"bin_width_motion": 0.05, "bin_width_acc_ms2": 0.025, "bin_width_tzz_motion_s": 2.5,
             "bin_width_tzz_acc_s": 1.5, "f_max_hz": 0.33, "segment_s": 100.0}

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import copy
 import difflib
-import importlib
 import json
 import re
 import subprocess

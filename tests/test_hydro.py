@@ -17,8 +17,7 @@ import yaml
 
 from mooredsim.hydro import build_database, coarse_config, load_database, save_database
 from mooredsim.hydro.checks import DatabaseError, check_database
-from mooredsim.hydro.retardation import added_mass_from_kernel, kernel_consistency
-from mooredsim.hydro.statespace import impulse_response, r_squared
+from mooredsim.hydro.retardation import kernel_consistency
 
 REPO = Path(__file__).resolve().parents[1]
 

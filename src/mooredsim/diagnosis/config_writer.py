@@ -73,7 +73,7 @@ def add_effect(path, name: str, params: dict | None = None) -> str:
     lines = text.splitlines(keepends=True)
     if lines and not lines[-1].endswith("\n"):
         lines[-1] += "\n"
-    sim = next((i for i, l in enumerate(lines) if re.match(r"^simulation\s*:\s*(#.*)?$", l)), None)
+    sim = next((i for i, line in enumerate(lines) if re.match(r"^simulation\s*:\s*(#.*)?$", line)), None)
     if sim is None:
         if "simulation" in old:
             raise ConfigEditError(f"{path}: 'simulation' is not a block mapping; edit it by hand")
@@ -89,7 +89,7 @@ def add_effect(path, name: str, params: dict | None = None) -> str:
                 rest = m.group(2).split("#")[0].strip()
                 break
         if eff is None:
-            child = next((_indent(l) for l in lines[sim + 1:sim_end] if _is_content(l)), 2)
+            child = next((_indent(line) for line in lines[sim + 1:sim_end] if _is_content(line)), 2)
             new_line = effect_line(name, params, 2 * child)
             lines[sim_end:sim_end] = [" " * child + "effects:\n", new_line]
         else:

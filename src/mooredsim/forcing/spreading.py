@@ -52,7 +52,7 @@ def wrapped_normal_sigma(spread: float) -> float:
 
 def spreading(beta, beta_mean: float, spread: float, kind: str = "cos2s"):
     """Directional density D(β) in 1/rad (∫₀^{2π} D dβ = 1); β, β̄, σ in rad."""
-    from scipy.special import gammaln, ndtri  # lazy: a catalog job imports no scipy
+    from scipy.special import gammaln  # lazy: a catalog job imports no scipy
     _check(spread, kind)
     if spread == 0:
         raise ValueError("spreading: spread 0 (unidirectional) has no density")
@@ -80,7 +80,7 @@ def circular_spread(beta, density) -> tuple[float, float]:
 
 def sample(u, beta_mean: float, spread: float, kind: str = "cos2s"):
     """Directions β (rad, in [0, 2π)) for uniform deviates ``u`` ∈ (0, 1) by inverse CDF."""
-    from scipy.special import gammaln, ndtri  # lazy: a catalog job imports no scipy
+    from scipy.special import ndtri  # lazy: a catalog job imports no scipy
     _check(spread, kind)
     u = np.asarray(u, dtype=float)
     if spread == 0:

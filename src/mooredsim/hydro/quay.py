@@ -24,7 +24,6 @@ from __future__ import annotations
 import logging
 
 import numpy as np
-import xarray as xr
 
 from mooredsim.conventions import DOFS
 
