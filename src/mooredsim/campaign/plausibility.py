@@ -153,6 +153,17 @@ def _equal_runs(x: np.ndarray) -> list[tuple[int, int]]:
     return list(zip(starts[keep].tolist(), stops[keep].tolist()))
 
 
+def _excursion_beyond(out, xv, good, mean, bound, why, where=""):
+    """Warn (``displacement_scale``, at the row of the peak) when a displacement's largest
+    excursion from its mean exceeds ``bound`` (m); ``why`` names the bound."""
+    dev = np.abs(xv - mean)
+    if dev.max() > bound:
+        i = int(np.flatnonzero(good)[np.argmax(dev)])
+        out.append(("warning", "displacement_scale", i + 1,
+                    f"peak excursion {dev.max():.4g} m from the mean is beyond {bound:.3g} m "
+                    f"({why}){', ' + where if where else ''}: logged in cm or mm?"))
+
+
 def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | None = None,
                      hm0_m: float | None = None, gravity_compensated: bool | None = None,
                      expected_mean: float | tuple = 0.0) -> list[tuple]:
@@ -211,22 +222,12 @@ def channel_findings(column: str, x: np.ndarray, fs: float, *, lpp_m: float | No
     if column in ("surge_m", "sway_m"):
         bound = EXCURSION_FRACTION_LPP * lpp_m if lpp_m else None
         if bound is not None:
-            dev = np.abs(xv - mean)
-            if dev.max() > bound:
-                i = int(np.flatnonzero(good)[np.argmax(dev)])
-                out.append(("warning", "displacement_scale", i + 1,
-                            f"peak excursion {dev.max():.4g} m from the mean is beyond {bound:.3g} m "
-                            f"({EXCURSION_FRACTION_LPP:g} Lpp, Lpp = {lpp_m:g} m), where a moored ship's lines part: "
-                            f"logged in cm or mm?"))
+            _excursion_beyond(out, xv, good, mean, bound, f"{EXCURSION_FRACTION_LPP:g} Lpp, Lpp = {lpp_m:g} m",
+                              "where a moored ship's lines part")
     if column == "heave_m" and hm0_m is not None and np.isfinite(hm0_m):
         bound = HEAVE_HM0_FACTOR * hm0_m + HEAVE_TIDE_ALLOWANCE_M
-        dev = np.abs(xv - mean)
-        if dev.max() > bound:
-            i = int(np.flatnonzero(good)[np.argmax(dev)])
-            out.append(("warning", "displacement_scale", i + 1,
-                        f"peak excursion {dev.max():.4g} m from the mean is beyond {bound:.3g} m "
-                        f"({HEAVE_HM0_FACTOR:g} Hm0 of the hour, Hm0 = {hm0_m:g} m, + {HEAVE_TIDE_ALLOWANCE_M:g} m "
-                        f"sea-level change): logged in cm or mm?"))
+        _excursion_beyond(out, xv, good, mean, bound, f"{HEAVE_HM0_FACTOR:g} Hm0 of the hour, Hm0 = {hm0_m:g} m, "
+                          f"+ {HEAVE_TIDE_ALLOWANCE_M:g} m sea-level change")
     # flat lines (skipped for a dead channel above)
     n_flat = int(np.ceil(FLAT_RUN_S * fs))
     flats = [(a, b) for a, b in _equal_runs(x) if b - a >= n_flat]
